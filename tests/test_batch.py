@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import curvtensor as ct
-from curvtensor.batch import COLUMNS, expand_inputs, run_batch
+from curvtensor.batch import COLUMNS, expand_inputs, run_batch, settings
 from curvtensor.cli import main
 from curvtensor.io import files as io
 from curvtensor import surfaces
@@ -205,10 +205,30 @@ def test_rerun_redoes_changed_inputs_tampered_outputs_and_other_versions(scans, 
     assert {r["status"] for r in run_batch(files, out)} == {"ok"}
 
 
+def test_options_written_out_with_their_defaults_are_the_same_setting(scans, tmp_path):
+    """``rings=2`` is quadric's default: an output made without options is current for it, and
+    the other way round; ``jet``'s default degree is its own (4), not quadric's."""
+    from curvtensor.estimators.quadric import DEFAULT_RINGS
+
+    out = tmp_path / "results"
+    one = str(scans / "sphere_r2.ply")
+    assert [r["status"] for r in run_batch(one, out, method="quadric")] == ["ok"]
+    assert [r["status"] for r in run_batch(one, out, method="quadric", options={"rings": DEFAULT_RINGS})] == ["skipped"]
+    assert [r["status"] for r in run_batch(one, out, method="quadric", options={"degree": 2, "rings": DEFAULT_RINGS})] == ["skipped"]
+    assert [r["status"] for r in run_batch(one, out, method="quadric", options={"rings": DEFAULT_RINGS + 1})] == ["ok"]
+    assert [r["status"] for r in run_batch(one, out, method="quadric", options={"rings": DEFAULT_RINGS + 1})] == ["skipped"]
+    assert [r["status"] for r in run_batch(one, out, method="quadric")] == ["ok"]
+    assert settings(method="jet")["options"] == {"degree": 4, "rings": DEFAULT_RINGS}
+    assert settings(method="jet", options={"degree": 2}) != settings(method="jet")
+    assert settings(method="corrected")["options"] == {"field": "ball", "mean": "mu1", "radius": None}
+    assert settings(method="taubin")["options"] == {}
+
+
 def test_settings_are_checked_before_any_file(scans, tmp_path):
     for bad, match in (({"method": ["taubin"]}, "method must be"), ({"method": "quadric", "options": {"bogus": 1}}, "bogus"),
                        ({"normals": "nope"}, "normals"), ({"smooth": 1, "smoothing": {"lam": 2.0}}, "lam"),
-                       ({"options": {"rings": object()}}, "options")):
+                       ({"method": "quadric", "options": {"rings": object()}}, "options must be"),
+                       ({"options": {"rings": 2}}, "'taubin' has no option 'rings'")):
         with pytest.raises(ValueError, match=match):
             run_batch(str(scans / "*.ply"), tmp_path / "o", **bad)
     assert not (tmp_path / "o").exists()
@@ -419,10 +439,10 @@ def test_cli_batch_settings(scans, tmp_path, capsys):
     assert main(["batch", one, "--out", str(out), "-q", "--method", "quadric", "--option", "rings=2",
                  "--normals", "angle", "--smooth", "1", "--lam", "0.5", "--weights", "cotangent"]) == 0
     made = json.loads((out / "sphere_r2.ply.json").read_text())["settings"]
-    assert made["method"] == "quadric" and made["options"] == {"rings": 2} and made["normals"] == "angle"
+    assert made["method"] == "quadric" and made["options"] == {"degree": 2, "rings": 2} and made["normals"] == "angle"
     assert made["smooth"]["iterations"] == 1 and made["smooth"]["lam"] == 0.5 and made["smooth"]["weights"] == "cotangent"
     row = _summary(out / "summary.csv")[0]
-    assert (row["method"], row["options"], row["normals"], row["smooth"]) == ("quadric", '{"rings": 2}', "angle", "1")
+    assert (row["method"], row["options"], row["normals"], row["smooth"]) == ("quadric", '{"degree": 2, "rings": 2}', "angle", "1")
     for bad, said in ((["--option", "rings"], "NAME=VALUE"), (["--method", "quadric", "--option", "bogus=1"], "bogus"),
                       (["--smooth", "-1"], "smooth")):
         assert main(["batch", one, "--out", str(tmp_path / "other"), *bad]) == 2

@@ -6,8 +6,8 @@ in this process, in local worker processes, or on Dask.
 * every input gets ``OUT/<stem><ext>`` (the mesh with its curvature fields, written atomically by
   `curvtensor.io.save`, so an output that exists is complete) and, beside it, its **record**
   ``OUT/<stem><ext>.json`` (`record_path`, written atomically after the output): the settings it
-  was made with (`settings`: method, method options, normals, smoothing and its parameters,
-  output format), the curvtensor version, the input's path, size, modification time and SHA-256,
+  was made with (`settings`: method, method options with the method's defaults filled in, normals,
+  smoothing and its parameters, output format), the curvtensor version, the input's path, size, modification time and SHA-256,
   the output's size and modification time, and the output's summary row;
 * a rerun skips an input only when its output and record exist and everything in the record
   still holds (`is_current`): the same settings and version, the input unchanged (same size and
@@ -125,7 +125,9 @@ def settings(*, method: str = "taubin", options: dict | None = None, normals: st
     method : str
         A key of `curvtensor.METHODS`.
     options : dict, optional
-        The method's options (``rings``, ``degree``, ...), JSON values.
+        The method's options (``rings``, ``degree``, ...), JSON values; recorded resolved, with
+        the method's defaults for those not given (`curvtensor.estimators.registry.resolve_options`),
+        so that an option written out with its default value is the same setting.
     normals : {"area", "angle", "max"}
         Vertex normal weights.
     smooth : int
@@ -147,16 +149,14 @@ def settings(*, method: str = "taubin", options: dict | None = None, normals: st
     ValueError
         For an unknown method or normals, a bad smoothing option, options that are not JSON.
     """
-    from .estimators import METHODS
+    from .estimators.registry import resolve_options
     from .smoothing import BOUNDARY, WEIGHTS, taubin_parameters
 
-    if not isinstance(method, str) or method not in METHODS:
-        raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
     if normals not in ("area", "angle", "max"):
         raise ValueError(f"normals must be 'area', 'angle' or 'max', got {normals!r}")
     if isinstance(smooth, bool) or int(smooth) != smooth or smooth < 0:
         raise ValueError(f"smooth must be an integer >= 0, got {smooth!r}")
-    options = dict(sorted((options or {}).items()))
+    options = resolve_options(method, options)  # the defaults written out: the same output
     try:
         options = json.loads(json.dumps(options, allow_nan=False))
     except (TypeError, ValueError):

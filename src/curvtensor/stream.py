@@ -51,7 +51,6 @@ estimate, by `Reason`; the in-memory run's counts of defective faces are not gat
 
 from __future__ import annotations
 
-import inspect
 import os
 import re
 import shutil
@@ -114,7 +113,7 @@ def halo_levels(method: str, options: dict | None = None) -> int:
     ValueError
         For a method that is not known, or one with no streaming halo.
     """
-    from .estimators.registry import METHODS, lookup
+    from .estimators.registry import METHODS, resolve_options
 
     if method not in METHODS:
         raise ValueError(f"method must be one of {sorted(METHODS)}, got {method!r}")
@@ -123,7 +122,7 @@ def halo_levels(method: str, options: dict | None = None) -> int:
     if method == "rusinkiewicz":
         return 2
     if method in ("quadric", "jet"):
-        rings = (options or {}).get("rings", inspect.signature(lookup(method)).parameters["rings"].default)
+        rings = resolve_options(method, options)["rings"]
         if isinstance(rings, bool) or not isinstance(rings, (int, np.integer)) or rings < 1:
             raise ValueError(f"rings must be an integer >= 1, got {rings!r}")
         return int(rings)

@@ -7,7 +7,6 @@ vertex normals, calls the method and assembles a `Curvature`.
 
 from __future__ import annotations
 
-import inspect
 import warnings
 
 import numpy as np
@@ -20,7 +19,7 @@ from ..mesh.kernels import SMALL_FACE
 from ..mesh.polygons import Polygons, as_polygons, as_vertices, repeats_a_vertex
 from ..mesh.topology import Topology, analyse_validated, check_indexed, check_validated, minority_faces, orient_validated
 from ..result import Curvature, Reason
-from .registry import lookup
+from .registry import lookup, resolve_options
 
 __all__ = ["curvature", "SAFE_EXTENT", "POLYGON_LIMIT"]
 
@@ -211,13 +210,8 @@ def _for_estimators(P: Polygons) -> Polygons:
 
 
 def _method(name: str, options: dict):
-    estimate = lookup(name)
-    accepted = [p.name for p in inspect.signature(estimate).parameters.values() if p.kind == p.KEYWORD_ONLY]
-    unknown = sorted(set(options) - set(accepted))
-    if unknown:
-        takes = f"it takes {', '.join(accepted)}" if accepted else "it takes none"
-        raise ValueError(f"method {name!r} has no option {', '.join(map(repr, unknown))}; {takes}")
-    return estimate
+    resolve_options(name, options)  # names the unknown options
+    return lookup(name)
 
 
 def _estimate(V: np.ndarray, P: Polygons, estimate, normals, options: dict):
