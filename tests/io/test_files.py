@@ -43,7 +43,8 @@ def test_ply_round_trip_keeps_every_field(tmp_path, sphere):
 def test_npz_and_csv(tmp_path, sphere):
     V, F, c = sphere
     z = np.load(save(tmp_path / "s.npz", V, F, c))
-    np.testing.assert_allclose(z["tensor"], c.tensor)
+    assert "tensor" not in z.files  # k1, k2, d1, d2 give it (equations (3)-(4))
+    np.testing.assert_array_equal(z["k1"], c.k1)
     np.testing.assert_array_equal(z["faces"], F)
     np.testing.assert_array_equal(z["valid"], c.valid)
     table = np.genfromtxt(save(tmp_path / "s.csv", V, F, c), delimiter=",", names=True)

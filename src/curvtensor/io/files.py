@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MeshError
+from ..estimators.kernels import tensor_from_principal
 from ..mesh.polygons import as_polygons, as_vertices
 from ..result import Curvature
 from . import arrays, gltf, neuro, obj, off, ply, stl, vtk
@@ -207,7 +208,13 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
             VTK files with every field as named point data, for ParaView.
         ``.npz``
             every array by name: ``vertices``, ``faces`` (or ``face_offsets`` and
-            ``face_indices`` for mixed polygons), ``normals``, ``k1``, ..., ``tensor``; uncompressed.
+            ``face_indices`` for mixed polygons), ``normals``, ``k1``, ``k2``, ``d1``, ``d2``,
+            ``mean``, ``gaussian``, ``shape_index``, ``curvedness``, ``valid``, ``reason``, the
+            method's flags as ``flag_<name>`` and ``method``; uncompressed.
+
+        No format stores ``tensor``: it is ``k1, k2, d1, d2`` by equations (3)-(4) of the paper
+        (`curvtensor.estimators.kernels.tensor_from_principal`; for ``taubin``, whose matrix is
+        estimated first, to within 2e-15 of its largest entry), and `load_result` rebuilds it.
         ``.csv``
             one row per vertex: ``x, y, z`` and the per-vertex fields, with a header line.
         ``.shape.gii``, ``.func.gii``
@@ -264,8 +271,10 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
             elif ext == ".vtu":
                 vtk.write_vtu(f, V, P, fields, comment=method)
             elif ext == ".npz":
-                extra = result.as_dict() if result is not None else {}
-                if result is not None:
+                extra = {}
+                if result is not None:  # the fields of the other formats, the flags, the method
+                    extra = result.as_dict(tensor=False)
+                    extra.update({f"flag_{name}": value for name, value in result.flags.items()})
                     extra["method"] = np.array(result.method)
                 arrays.write_npz(f, V, P, extra)
             elif ext == ".csv":
@@ -315,8 +324,9 @@ def load_result(path) -> Curvature:
     -------
     Curvature
         ``k1, k2`` and, when the file has them, ``normals, d1, d2`` (else NaN), ``valid`` (else
-        where ``k1`` is finite), ``reason``, ``tensor`` (``.npz`` only, else None) and ``method``
-        (as recorded in the file, else ``"unknown"``).
+        where ``k1`` is finite), ``reason``, the flags (``.npz``) and ``method`` (as recorded in
+        the file, else ``"unknown"``); ``tensor`` rebuilt from ``k1, k2, d1, d2`` (see `save`),
+        or read from an ``.npz`` of an earlier version that stored it.
 
     Raises
     ------
@@ -364,11 +374,13 @@ def _curvature(path, fields: dict, method: str, n: int | None = None) -> Curvatu
     k1, k2 = scalar("k1", np.float64), scalar("k2", np.float64)
     valid = scalar("valid", np.float64) != 0 if "valid" in fields else np.isfinite(k1)
     reason = scalar("reason", np.uint8) if "reason" in fields else np.where(valid, 0, 4).astype(np.uint8)
-    tensor = None
+    d1, d2 = vector("d1"), vector("d2")
     if "tensor" in fields:
         tensor = np.asarray(fields["tensor"], dtype=np.float64)
         if tensor.shape != (n, 3, 3):
             raise fail(path, "array 'tensor'", f"shape {tensor.shape}, expected ({n}, 3, 3)")
+    else:
+        tensor = tensor_from_principal(k1, k2, d1, d2)
     flags = {k[5:]: scalar(k, bool) for k in fields if k.startswith("flag_")}
-    return Curvature(normals=vector("normals"), k1=k1, k2=k2, d1=vector("d1"), d2=vector("d2"), tensor=tensor,
+    return Curvature(normals=vector("normals"), k1=k1, k2=k2, d1=d1, d2=d2, tensor=tensor,
                      valid=valid, reason=reason, method=method, flags=flags)

@@ -20,7 +20,7 @@ import numpy as np
 from . import kernels
 from .common import MeshData, check_faces, clean, fail, from_text, polygons_from_sizes
 
-__all__ = ["read", "write", "parse_header", "TYPES"]
+__all__ = ["read", "write", "parse_header", "TYPES", "WRITE_ROWS"]
 
 #: PLY scalar types and their numpy codes (the names of the 1994 spec and their sized aliases).
 TYPES = {
@@ -31,6 +31,8 @@ TYPES = {
     "int64": "i8", "uint64": "u8",
 }
 _FACE_LISTS = ("vertex_indices", "vertex_index")
+#: Records `write` assembles at a time (about 1 MB for a result's 154-byte vertex records).
+WRITE_ROWS = 1 << 13
 
 
 def parse_header(path, data: bytes):
@@ -367,12 +369,15 @@ def write(f, vertices: np.ndarray, P, fields: dict, *, comment: str = "written b
     head += [f"element face {m}", f"property list {'int' if big else 'uchar'} int vertex_indices", "end_header"]
     f.write(("\n".join(head) + "\n").encode("ascii"))
     vdt = np.dtype([(c, "<f8" if codes[c] == np.dtype("i8") else "<" + codes[c].str[1:]) for c in columns])
-    step = 1 << 16
+    # in blocks: the output never holds a second copy of every field, and a block of
+    # `WRITE_ROWS` records stays in the cache while each field is copied into it (blocks of
+    # 65,536 records made writing a result 2-3 times slower)
+    step = WRITE_ROWS
     if not fields and vertices.dtype == np.float64 and vertices.flags.c_contiguous:
         f.write(memoryview(vertices).cast("B"))  # double x y z: the array's own bytes
     else:
         block = np.empty(min(n, step), dtype=vdt)
-        for lo in range(0, n, step):  # in blocks: the output never holds a second copy of every field
+        for lo in range(0, n, step):
             part = block[: min(step, n - lo)]
             for c, col in columns.items():
                 part[c] = col[lo : lo + len(part)]
