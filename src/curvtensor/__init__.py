@@ -21,6 +21,7 @@ from .estimators import METHODS, curvature
 from .io import interop, volume
 from .io.files import load, load_result, save
 from .mesh import topology
+from .mesh.polygons import Polygons, as_polygons
 from .mesh.topology import orient
 from .result import Curvature, Reason
 from .smoothing import smooth
@@ -31,6 +32,8 @@ __all__ = [
     "curvature",
     "Curvature",
     "Reason",
+    "Polygons",
+    "as_polygons",
     "MeshError",
     "MeshWarning",
     "METHODS",

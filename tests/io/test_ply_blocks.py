@@ -74,7 +74,8 @@ def test_big_endian_float32_extra_properties(tmp_path):
          "the file ends before its first face (byte +)"),
         (["ply", "format binary_little_endian 1.0", "element vertex 10", "property double x", "property double y",
           "property double z", "element face 2", "property list uchar int vertex_indices"], bytes(240) + b"\x03" + bytes(12),
-         "the file has + bytes, its PLY header announces at least +"),
+         "the file has + bytes, but + if every face had the 3 corners of face 0: either it is truncated, "
+         "or its faces have mixed sizes"),
     ],
 )
 def test_header_errors_name_the_problem(tmp_path, header, body, message):
@@ -88,6 +89,14 @@ def test_not_ply(tmp_path):
     (tmp_path / "x.ply").write_text("solid cube\nendsolid\n")
     with pytest.raises(ct.MeshError, match="not a PLY file"):
         read_header(tmp_path / "x.ply")
+
+
+def test_mixed_sizes_refused_by_stream(tmp_path):
+    # a small file of mixed faces is shorter than the first face's size predicts: said so, not a traceback
+    V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0.5, 0]])
+    ct.save(tmp_path / "m.ply", V, ct.Polygons(np.array([0, 4, 7]), np.array([0, 1, 2, 3, 1, 4, 2])))
+    with pytest.raises(ct.MeshError, match="faces have mixed sizes, which do not stream"):
+        ct.stream.compute(tmp_path / "m.ply", tmp_path / "o.ply", max_memory="1GB")
 
 
 def test_face_errors_name_the_face(tmp_path):

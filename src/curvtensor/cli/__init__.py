@@ -96,6 +96,34 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+def entry() -> None:
+    """The ``curvtensor`` program (the console script, ``python -m curvtensor``): `main`, then the
+    end of the process without Python's teardown.
+
+    Freeing the objects numba's compiler registers took 0.13-0.22 s of every run's end (measured:
+    0.15-0.24 s from the last statement to the end of the process, 0.02 s with `os._exit`), more
+    than reading a million-vertex PLY. So once the command is done and no other thread runs, the
+    exit handlers are run (`atexit`), the output is flushed and the process ends with `os._exit`;
+    with another thread alive (a worker pool, a scheduler's client), or where the exit handlers
+    cannot be run, it ends the ordinary way. Files are closed (and renamed into place) by the
+    commands themselves before `main` returns."""
+    import atexit
+    import os
+    import threading
+
+    code = main()
+    run_handlers = getattr(atexit, "_run_exitfuncs", None)  # CPython's: what the teardown runs first
+    if threading.active_count() > 1 or run_handlers is None:
+        sys.exit(code)
+    run_handlers()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):  # a closed pipe: nothing more can be said
+            pass
+    os._exit(code)
+
+
 def _one_line(exc: BaseException) -> str:
     text = str(exc) or type(exc).__name__
     if isinstance(exc, ImportError) and exc.name:  # an optional extra that is not installed
@@ -106,4 +134,4 @@ def _one_line(exc: BaseException) -> str:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    entry()

@@ -27,7 +27,7 @@ import numpy as np
 
 from ..errors import MeshError
 from ..estimators.kernels import tensor_from_principal
-from ..mesh.polygons import as_polygons, as_vertices
+from ..mesh.polygons import Polygons, as_polygons, as_vertices
 from ..result import Curvature
 from . import arrays, gltf, neuro, obj, off, ply, stl, vtk
 from .atomic import atomic_path, write_text_atomic
@@ -130,7 +130,7 @@ def read(path) -> tuple[MeshData, str]:
     return readers[kind](path, data), kind
 
 
-def load(path) -> tuple[np.ndarray, np.ndarray | list]:
+def load(path) -> tuple[np.ndarray, np.ndarray | Polygons]:
     """Read a mesh file.
 
     Parameters
@@ -143,8 +143,13 @@ def load(path) -> tuple[np.ndarray, np.ndarray | list]:
     -------
     vertices : (n, 3) float64
         In file order (STL: the welded corners, in order of first appearance).
-    faces : (m, k) int64 array, or a list of (k_f,) int64 arrays when face sizes are mixed
+    faces : (m, k) int64 array, or `curvtensor.Polygons` when face sizes are mixed
         Zero-based vertex indices, in file order, each face as the file orders its corners.
+        Faces of mixed sizes (an OBJ of quads and triangles, an OFF with pentagons) come as
+        `Polygons`: ``indices`` (sum k_f,) int64 and ``offsets`` (m + 1,) int64, face ``f``
+        being ``indices[offsets[f]:offsets[f + 1]]`` (VTK's connectivity and offsets); every
+        function taking ``faces`` accepts it, and it reads like a list of faces (``len``,
+        ``F[f]``, iteration).
 
     Raises
     ------
@@ -164,10 +169,7 @@ def _arrays(mesh: MeshData):
     P = mesh.polygons
     if P.size:
         return mesh.vertices, P.as_array()
-    # mixed polygons: the list of arrays the API returns needs one view per face (slices of
-    # the CSR indices: 4x faster than np.split)
-    idx, off = P.indices, P.offsets.tolist()
-    return mesh.vertices, [idx[a:b] for a, b in zip(off[:-1], off[1:])]
+    return mesh.vertices, P  # mixed sizes: the compressed rows themselves, no object per face
 
 
 def vertex_fields(result: Curvature) -> dict[str, np.ndarray]:
@@ -288,7 +290,7 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
     return path
 
 
-def read_with_result(path) -> tuple[np.ndarray, np.ndarray | list, Curvature | None]:
+def read_with_result(path) -> tuple[np.ndarray, np.ndarray | Polygons, Curvature | None]:
     """``(vertices, faces, result)`` of a mesh file, parsed once: ``result`` is the curvature
     the file carries (see `load_result`), or None for a plain mesh."""
     path = Path(path)

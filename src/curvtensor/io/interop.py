@@ -32,7 +32,7 @@ import sys
 import numpy as np
 
 from ..errors import MeshError
-from ..mesh.polygons import as_polygons, as_vertices
+from ..mesh.polygons import Polygons, as_polygons, as_vertices
 from ..result import Curvature
 
 __all__ = ["as_arrays", "is_mesh_object", "point_fields", "to_trimesh", "to_pyvista", "to_meshio", "join_blocks", "meshio_cells"]
@@ -55,7 +55,7 @@ def is_mesh_object(obj) -> bool:
     return bool(kinds) and isinstance(obj, kinds)
 
 
-def as_arrays(obj) -> tuple[np.ndarray, np.ndarray | list]:
+def as_arrays(obj) -> tuple[np.ndarray, np.ndarray | Polygons]:
     """The vertices and faces of a mesh object of another library.
 
     Parameters
@@ -73,7 +73,7 @@ def as_arrays(obj) -> tuple[np.ndarray, np.ndarray | list]:
     -------
     vertices : (n, 3) float64
         One row per point of the object, in its order.
-    faces : (m, k) int64, or a list of int64 arrays when face sizes are mixed
+    faces : (m, k) int64, or `curvtensor.Polygons` when face sizes are mixed
         Counter-clockwise as the object stores them.
 
     Raises
@@ -112,11 +112,11 @@ def _unpad(padded: np.ndarray) -> list[np.ndarray]:
     return out
 
 
-def _pack(faces: list[np.ndarray]):
+def _pack(faces: list[np.ndarray], n_vertices: int):
     sizes = {len(f) for f in faces}
     if len(sizes) == 1:
         return np.stack(faces).astype(np.int64)
-    return [np.asarray(f, dtype=np.int64) for f in faces]
+    return as_polygons(faces, n_vertices)
 
 
 def _from_pyvista(poly) -> tuple[np.ndarray, np.ndarray | list]:
@@ -128,7 +128,7 @@ def _from_pyvista(poly) -> tuple[np.ndarray, np.ndarray | list]:
         raise MeshError("the pyvista.PolyData has no polygon faces (only points or lines?)")
     if poly.is_all_triangles:
         return V, padded.reshape(-1, 4)[:, 1:].copy()
-    return V, _pack(_unpad(padded))
+    return V, _pack(_unpad(padded), len(V))
 
 
 def _from_meshio(mesh) -> tuple[np.ndarray, np.ndarray | list]:
@@ -157,11 +157,14 @@ def _from_gifti(img) -> tuple[np.ndarray, np.ndarray]:
 
 def join_blocks(blocks: list[np.ndarray]):
     """meshio's cell blocks (each (m_b, k_b)) joined in order: one (m, k) array when every block
-    has the same k, else a list of faces."""
+    has the same k, else `Polygons`."""
     sizes = {b.shape[1] for b in blocks}
     if len(sizes) == 1:
         return np.concatenate(blocks)
-    return [row for b in blocks for row in b]
+    counts = np.concatenate([np.full(len(b), b.shape[1], dtype=np.int64) for b in blocks])
+    offsets = np.zeros(len(counts) + 1, dtype=np.int64)
+    np.cumsum(counts, out=offsets[1:])
+    return Polygons(offsets, np.concatenate([b.reshape(-1) for b in blocks]).astype(np.int64))
 
 
 def meshio_cells(P):

@@ -234,7 +234,9 @@ def read_header(path) -> PlyLayout:
                 break
         size = os.fstat(f.fileno()).st_size
     if size < offset:
-        raise MeshError(f"{path}: the file has {size} bytes, its PLY header announces at least {offset}")
+        raise MeshError(f"{path}: the file has {size} bytes, but {offset} if every face had the {corners} corners of "
+                        "face 0: either it is truncated, or its faces have mixed sizes, which do not stream "
+                        "(only PLY files whose faces all have the same number of corners do; read this one in memory)")
     n = next(e.count for e in elements if e.name == "vertex")
     m = next(e.count for e in elements if e.name == "face")
     return PlyLayout(path, n, m, corners, vertex_dtype, face_dtype, vertex_offset, face_offset)

@@ -26,10 +26,20 @@ __all__ = ["Polygons", "as_vertices", "as_polygons", "repeats_a_vertex", "refere
 
 
 class Polygons:
-    """Faces of a mesh in compressed-row form.
+    """Faces of a mesh in compressed-row form: what `curvtensor.load` returns for faces of mixed
+    sizes, and what every function taking ``faces`` accepts.
 
-    ``Polygons(offsets, indices, size)``; ``offsets`` may be None when every face has ``size``
+    ``Polygons(offsets, indices)``, the layout of VTK's cell arrays (connectivity and offsets)
+    and of SciPy's CSR rows: face ``f`` is ``indices[offsets[f]:offsets[f + 1]]``. Built from a
+    list of faces by `as_polygons` (``as_polygons([[0, 1, 2, 3], [1, 4, 2]], 5)``). The third
+    argument ``size`` is the common number of vertices when every face has it (else 0), found
+    from ``offsets`` when omitted; ``offsets`` may be None when every face has ``size``
     vertices (it is then built on first use: kernels that walk faces of one size do not need it).
+
+    It reads like the list of faces it stands for: ``len(P)`` faces, ``P[f]`` the (k_f,) int64
+    view of face ``f``, ``for face in P``; `to_list` gives lists of ints, `as_array` the (m, k)
+    array when the sizes agree. It is immutable (the arrays are shared, not copied; do not
+    write into them).
 
     Attributes
     ----------
@@ -47,9 +57,11 @@ class Polygons:
 
     __slots__ = ("_offsets", "indices", "size")
 
-    def __init__(self, offsets, indices, size: int):
+    def __init__(self, offsets, indices, size: int | None = None):
         if offsets is None and not size:
             raise ValueError("Polygons: offsets are needed for faces of mixed sizes")
+        if size is None:
+            size = _common_size(np.diff(np.asarray(offsets)))
         object.__setattr__(self, "_offsets", offsets)
         object.__setattr__(self, "indices", indices)
         object.__setattr__(self, "size", size)
@@ -59,6 +71,27 @@ class Polygons:
 
     def __repr__(self) -> str:
         return f"Polygons(n_faces={self.n_faces}, size={self.size})"
+
+    def __len__(self) -> int:
+        return self.n_faces
+
+    def __getitem__(self, f) -> np.ndarray:
+        """The (k_f,) vertex indices of face ``f`` (an integer; negative counts from the end)."""
+        if not isinstance(f, Integral):
+            raise TypeError(f"Polygons indices are face numbers (integers), not {type(f).__name__}; "
+                            "use select() for a mask")
+        m = self.n_faces
+        if not -m <= f < m:
+            raise IndexError(f"face {f} of {m}")
+        return self.face(int(f) % m)
+
+    def __iter__(self):
+        if self.size:
+            yield from self.as_array()
+            return
+        idx, off = self.indices, self.offsets.tolist()
+        for a, b in zip(off[:-1], off[1:]):
+            yield idx[a:b]
 
     def __reduce__(self):
         return (Polygons, (self._offsets, self.indices, self.size))
