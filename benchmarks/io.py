@@ -3,7 +3,8 @@
 Prints, each as the fastest of a few interleaved runs (the machine may be shared):
 
 * ``ct.load`` of a binary PLY and of an OBJ written by trimesh, against
-  ``trimesh.load(path, process=False)`` on the same file (target: ratio <= 1);
+  ``trimesh.load(path, process=False)`` on the same file (target: ratio <= 1), and of the
+  same torus with a third of it in quads (faces of mixed sizes: `curvtensor.Polygons`);
 * ``ct.save`` of a PLY against ``ct.load`` of that file (target <= 1.5), and of an NPZ against
   the PLY (target <= 1), for the mesh alone and with a curvature result;
 * ``curvtensor compute big.ply -o out.ply`` end to end (a fresh process, as a user runs it)
@@ -62,6 +63,31 @@ def compute_end_to_end(src: Path, out: Path, pycache: Path) -> tuple[float, floa
     return seconds, int(peak.group(1)) / 1024 if peak else None
 
 
+def mixed_load(tmp: Path, V: np.ndarray, F: np.ndarray, trimesh) -> None:
+    """``ct.load`` of a mesh of mixed quads and triangles (each pair of triangles of the first
+    third of the torus merged into a quad), as an OBJ and a binary PLY, against trimesh (which
+    triangulates; its binary PLY reader refuses lists of varying length)."""
+    third = len(F) // 3 // 2 * 2
+    quads = np.column_stack([F[0:third:2], F[1:third:2, 2]])
+    sizes = np.r_[np.full(len(quads), 4), np.full(len(F) - third, 3)]
+    P = ct.Polygons(np.r_[0, np.cumsum(sizes)], np.concatenate([quads.ravel(), F[third:].ravel()]))
+    print(f"\nload, mixed faces ({len(quads)} quads, {len(F) - third} triangles)  curvtensor   trimesh   ratio")
+    for ext, repeat in ((".ply", 5), (".obj", 3)):
+        path = ct.save(tmp / f"mixed{ext}", V, P)
+        ct.load(path)
+
+        def tm():
+            try:
+                trimesh.load(path, process=False)
+            except ValueError:  # "PLY is unexpected length!"
+                tm.failed = True
+
+        tm.failed = False
+        t = fastest({"ct": lambda: ct.load(path), "trimesh": tm}, repeat)
+        other = "  fails" if tm.failed else f"{t['trimesh']:8.3f} s {t['ct'] / t['trimesh']:7.2f}"
+        print(f"  {ext:<49}{t['ct']:8.3f} s {other}  (ours: Polygons of {P.n_faces} faces)")
+
+
 def main(n_vertices: int = 1_000_000) -> None:
     import trimesh
 
@@ -81,6 +107,8 @@ def main(n_vertices: int = 1_000_000) -> None:
         for path, repeat in ((ply, 7), (obj, 3)):
             t = fastest({"ct": lambda: ct.load(path), "trimesh": lambda: trimesh.load(path, process=False)}, repeat)
             print(f"  {path.suffix:<49}{t['ct']:8.3f} s {t['trimesh']:8.3f} s {t['ct'] / t['trimesh']:7.2f}")
+
+        mixed_load(tmp, V, F, trimesh)
 
         c = ct.curvature(V, F)
         print("\nsave                                               save        load      ratio")

@@ -93,7 +93,7 @@ def test_pyvista_mixed_polygons_and_strips():
     V = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0.5, 0]], float)
     poly = pv.PolyData(V, np.array([4, 0, 1, 2, 3, 3, 1, 4, 2]))
     V2, F2 = interop.as_arrays(poly)
-    assert isinstance(F2, list) and [len(f) for f in F2] == [4, 3]
+    assert isinstance(F2, ct.Polygons) and F2.sizes.tolist() == [4, 3] and F2.indices.tolist() == [0, 1, 2, 3, 1, 4, 2]
     back = interop.to_pyvista(V2, F2)
     assert back.n_cells == 2
     strip = pv.PolyData(V[:4], strips=np.array([4, 0, 1, 3, 2]))
