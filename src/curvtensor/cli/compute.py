@@ -61,15 +61,17 @@ def run(args) -> int:
     out = _common.output_path(args.output, args.input, suffixes=(".ply", ".vtk", ".vtu", ".npz", ".csv", ".gii", ".curv"))
     if args.max_memory is not None or args.scheduler is not None:
         return _streamed(args, out)
-    vertices, faces = _common.input_mesh(args.input)
-    vertices = smoothed(args, vertices, faces)  # --smooth N: lambda|mu first (Section 5); rows unchanged
-    start = time.perf_counter()
+    # the reader checks the faces; `curvature` (and smoothing) check the rest, their errors
+    # prefixed with the file's name: the mesh is validated once, not once more beforehand
+    vertices, faces = io.load(args.input)
     with warnings.catch_warnings(record=True) as caught, _common.in_file(args.input):
         warnings.simplefilter("always")
+        vertices = smoothed(args, vertices, faces)  # --smooth N: lambda|mu first (Section 5); rows unchanged
+        start = time.perf_counter()
         result = api.curvature(
             vertices, faces, method=args.method, normals=args.normals, strict=args.strict, orient=args.orient
         )
-    seconds = time.perf_counter() - start
+        seconds = time.perf_counter() - start
     io.save(out, vertices, faces, result, field=args.field)
     for w in caught:  # defects computed around: on stderr, even with --quiet
         print(f"curvtensor compute: warning: {printable(f'{args.input}: {w.message}', limit=2000)}", file=sys.stderr)

@@ -14,7 +14,6 @@ import struct
 import time
 import zipfile
 import zlib
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -123,6 +122,8 @@ def write_npz(f, vertices, P, arrays: dict) -> None:
     by `crc32_combine`; the local headers' CRCs are filled in once known. The CRC is ISA-L's
     (package ``isal``, extra ``curvtensor[speed]``) when installed, else zlib's, which costs as
     much as the writing itself."""
+    from concurrent.futures import ThreadPoolExecutor  # (5 ms of import: only here)
+
     out = {"vertices": vertices}
     index = np.int32 if len(vertices) < 2**31 else np.int64  # half the bytes for the usual mesh
     if P.size:
