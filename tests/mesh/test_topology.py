@@ -18,6 +18,7 @@ from _robust_meshes import (
 )
 from _topology_reference import assert_matches_reference, reference  # noqa: F401
 
+import curvtensor as ct
 from curvtensor import MeshError
 from curvtensor.mesh import topology
 from curvtensor.mesh.polygons import Polygons, as_polygons, as_vertices
@@ -233,7 +234,7 @@ def test_orient_polygons_and_mixed():
     np.testing.assert_array_equal(topology.orient(V, F), F)
     mixed = [list(f) for f in F[:5]] + [[1, 7, 5], [1, 7, 3]]  # one triangle reversed
     out = topology.orient(V, mixed)
-    assert isinstance(out, list) and topology.check(None, out).is_consistent
+    assert isinstance(out, ct.Polygons) and topology.check(None, out).is_consistent
     assert list(out[5]) == [1, 5, 7]
 
 

@@ -250,7 +250,9 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
         raise MeshError(f"{clean(path)}: {ext} stores per-vertex values: give the curvature result")
     if ext in (".stl",) and P.size != 3:
         raise MeshError(f"{clean(path)}: STL stores triangles only; these faces are polygons (use .ply or .obj)")
-    fields = vertex_fields(result) if result is not None else {}
+    # the per-vertex scalars of the formats that store them (computed once: mean, gaussian,
+    # shape_index and curvedness are derived on each call of as_dict)
+    fields = vertex_fields(result) if result is not None and ext in (".ply", ".vtk", ".vtu", ".csv") else {}
     method = f"curvtensor method={result.method}" if result is not None else "written by curvtensor"
     with atomic_path(path) as tmp:
         if ext == ".curv":

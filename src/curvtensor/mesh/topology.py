@@ -961,15 +961,15 @@ def orient(vertices, faces, *, return_flipped: bool = False):
 
     Returns
     -------
-    faces : (m, k) int64 array, or a list of int64 arrays for mixed polygons (`Polygons` for
-        `Polygons` input)
+    faces : (m, k) int64 array, or `Polygons` for mixed polygons (as `curvtensor.load`
+        returns them) and for `Polygons` input
     flipped : (m,) bool, only with ``return_flipped``
     """
     V = as_vertices(vertices)
     P = as_polygons(faces, len(V))
     out, flipped = orient_validated(V, P)
     if not isinstance(faces, Polygons):
-        out = out.as_array() if out.size else [out.face(f) for f in range(out.n_faces)]
+        out = out.as_array() if out.size else out
     return (out, flipped) if return_flipped else out
 
 

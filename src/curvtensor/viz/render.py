@@ -56,7 +56,7 @@ def load_fields(path, *, compute: bool = True):
     Returns
     -------
     vertices : (n, 3) float64
-    faces : (m, k) int64 or list of int64 arrays
+    faces : (m, k) int64 or `curvtensor.Polygons` (mixed sizes)
     fields : dict
         ``k1, k2, mean, gaussian, shape_index, curvedness`` (n,) float64, ``d1, d2, normals``
         (n, 3) float64 (NaN when the file has no directions), ``valid`` (n,) bool. Derived
