@@ -76,16 +76,25 @@ def temporaries_of(target) -> list[Path]:
     return [Path(p) for p in glob.glob(pattern)]
 
 
-def _create_temporary(path: Path) -> Path:
+def _create_temporary(path: Path, created: list) -> Path:
+    """Create the temporary and append it to ``created`` before anything else can happen: an
+    interrupt (SIGTERM, Ctrl-C) arriving just after the file was made, before the caller could
+    know its name, deletes it here instead of leaving it behind."""
     template = temporary_name(path, name_max=_name_max(path.parent))
     head, tail = template.split("X" * _RANDOM, 1)
     for _ in range(100):
         tmp = path.parent / f"{head}{secrets.token_hex(_RANDOM // 2)}{tail}"
         try:
             fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o600)
+            created.append(tmp)
+            os.close(fd)
         except FileExistsError:
             continue
-        os.close(fd)
+        except BaseException:
+            if not created:  # interrupted right after os.open made it (a random name: ours)
+                with contextlib.suppress(OSError):
+                    os.unlink(tmp)
+            raise
         return tmp
     raise FileExistsError(17, "cannot create a unique temporary file", str(path))
 
@@ -146,14 +155,16 @@ def atomic_path(path):
     `KeyboardInterrupt` and `SystemExit`) deletes the temporary and propagates.
     """
     path = Path(path)
+    created: list[Path] = []
     tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = _create_temporary(path)
+        tmp = _create_temporary(path, created)
         yield tmp
         os.chmod(tmp, path.stat().st_mode & 0o7777 if path.exists() else 0o666 & ~_umask())
         os.replace(tmp, path)
     except BaseException as exc:
+        tmp = created[0] if created else tmp  # known even when interrupted before the assignment
         if tmp is not None:
             with contextlib.suppress(OSError):
                 os.unlink(tmp)
