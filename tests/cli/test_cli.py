@@ -51,6 +51,22 @@ def test_entry_point_help_and_missing_file(tmp_path):
     assert p.returncode == 2 and "No such file" in p.stderr and "Traceback" not in p.stderr
 
 
+def test_entry_point_ends_after_the_exit_handlers(tmp_path):
+    # the program ends with os._exit once done: its output is flushed (also into a pipe), its file
+    # complete, an exit handler registered by the command still runs, and the status is main's
+    write_sphere(tmp_path / "m.ply")
+    code = ("import atexit, sys; from curvtensor import cli; atexit.register(lambda: print('handler ran'));"
+            f"sys.argv = ['curvtensor', 'compute', {str(tmp_path / 'm.ply')!r}, '-o', {str(tmp_path / 'o.npz')!r}];"
+            "cli.entry()")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.startswith(f"{tmp_path / 'm.ply'} -> ") and "invalid vertices 0" in p.stdout
+    assert p.stdout.rstrip().endswith("handler ran")
+    assert np.load(tmp_path / "o.npz")["k1"].shape == (len(np.load(tmp_path / "o.npz")["vertices"]),)
+    p = subprocess.run([sys.executable, "-c", code.replace("'compute'", "'render'")], capture_output=True, text=True)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1, p.stderr
+
+
 def test_argument_errors_are_one_line(capsys):
     def status(argv):
         try:
