@@ -214,9 +214,6 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
             ``mean``, ``gaussian``, ``shape_index``, ``curvedness``, ``valid``, ``reason``, the
             method's flags as ``flag_<name>`` and ``method``; uncompressed.
 
-        No format stores ``tensor``: it is ``k1, k2, d1, d2`` by equations (3)-(4) of the paper
-        (`curvtensor.estimators.kernels.tensor_from_principal`; for ``taubin``, whose matrix is
-        estimated first, to within 2e-15 of its largest entry), and `load_result` rebuilds it.
         ``.csv``
             one row per vertex: ``x, y, z`` and the per-vertex fields, with a header line.
         ``.shape.gii``, ``.func.gii``
@@ -227,6 +224,10 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
             a FreeSurfer morph file of the one field ``field`` (float32; 0 where invalid).
         ``.obj``, ``.off``, ``.stl``
             the mesh alone (STL: triangles only, float32).
+
+        No format stores ``tensor``: it is ``k1, k2, d1, d2`` by equations (3)-(4) of the paper
+        (`curvtensor.estimators.kernels.tensor_from_principal`; for ``taubin``, whose matrix is
+        estimated first, to within 2e-15 of its largest entry), and `load_result` rebuilds it.
     vertices : (n, 3) array-like
     faces : faces as accepted by `curvtensor.curvature`
     result : Curvature, optional
