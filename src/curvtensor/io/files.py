@@ -26,7 +26,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MeshError
-from ..mesh.polygons import as_polygons, as_vertices
+from ..estimators.kernels import tensor_from_principal
+from ..mesh.polygons import Polygons, as_polygons, as_vertices
 from ..result import Curvature
 from . import arrays, gltf, neuro, obj, off, ply, stl, vtk
 from .atomic import atomic_path, write_text_atomic
@@ -129,7 +130,7 @@ def read(path) -> tuple[MeshData, str]:
     return readers[kind](path, data), kind
 
 
-def load(path) -> tuple[np.ndarray, np.ndarray | list]:
+def load(path) -> tuple[np.ndarray, np.ndarray | Polygons]:
     """Read a mesh file.
 
     Parameters
@@ -142,8 +143,13 @@ def load(path) -> tuple[np.ndarray, np.ndarray | list]:
     -------
     vertices : (n, 3) float64
         In file order (STL: the welded corners, in order of first appearance).
-    faces : (m, k) int64 array, or a list of (k_f,) int64 arrays when face sizes are mixed
+    faces : (m, k) int64 array, or `curvtensor.Polygons` when face sizes are mixed
         Zero-based vertex indices, in file order, each face as the file orders its corners.
+        Faces of mixed sizes (an OBJ of quads and triangles, an OFF with pentagons) come as
+        `Polygons`: ``indices`` (sum k_f,) int64 and ``offsets`` (m + 1,) int64, face ``f``
+        being ``indices[offsets[f]:offsets[f + 1]]`` (VTK's connectivity and offsets); every
+        function taking ``faces`` accepts it, and it reads like a list of faces (``len``,
+        ``F[f]``, iteration).
 
     Raises
     ------
@@ -163,10 +169,7 @@ def _arrays(mesh: MeshData):
     P = mesh.polygons
     if P.size:
         return mesh.vertices, P.as_array()
-    # mixed polygons: the list of arrays the API returns needs one view per face (slices of
-    # the CSR indices: 4x faster than np.split)
-    idx, off = P.indices, P.offsets.tolist()
-    return mesh.vertices, [idx[a:b] for a, b in zip(off[:-1], off[1:])]
+    return mesh.vertices, P  # mixed sizes: the compressed rows themselves, no object per face
 
 
 def vertex_fields(result: Curvature) -> dict[str, np.ndarray]:
@@ -207,7 +210,10 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
             VTK files with every field as named point data, for ParaView.
         ``.npz``
             every array by name: ``vertices``, ``faces`` (or ``face_offsets`` and
-            ``face_indices`` for mixed polygons), ``normals``, ``k1``, ..., ``tensor``; uncompressed.
+            ``face_indices`` for mixed polygons), ``normals``, ``k1``, ``k2``, ``d1``, ``d2``,
+            ``mean``, ``gaussian``, ``shape_index``, ``curvedness``, ``valid``, ``reason``, the
+            method's flags as ``flag_<name>`` and ``method``; uncompressed.
+
         ``.csv``
             one row per vertex: ``x, y, z`` and the per-vertex fields, with a header line.
         ``.shape.gii``, ``.func.gii``
@@ -218,6 +224,10 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
             a FreeSurfer morph file of the one field ``field`` (float32; 0 where invalid).
         ``.obj``, ``.off``, ``.stl``
             the mesh alone (STL: triangles only, float32).
+
+        No format stores ``tensor``: it is ``k1, k2, d1, d2`` by equations (3)-(4) of the paper
+        (`curvtensor.estimators.kernels.tensor_from_principal`; for ``taubin``, whose matrix is
+        estimated first, to within 2e-15 of its largest entry), and `load_result` rebuilds it.
     vertices : (n, 3) array-like
     faces : faces as accepted by `curvtensor.curvature`
     result : Curvature, optional
@@ -241,7 +251,9 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
         raise MeshError(f"{clean(path)}: {ext} stores per-vertex values: give the curvature result")
     if ext in (".stl",) and P.size != 3:
         raise MeshError(f"{clean(path)}: STL stores triangles only; these faces are polygons (use .ply or .obj)")
-    fields = vertex_fields(result) if result is not None else {}
+    # the per-vertex scalars of the formats that store them (computed once: mean, gaussian,
+    # shape_index and curvedness are derived on each call of as_dict)
+    fields = vertex_fields(result) if result is not None and ext in (".ply", ".vtk", ".vtu", ".csv") else {}
     method = f"curvtensor method={result.method}" if result is not None else "written by curvtensor"
     with atomic_path(path) as tmp:
         if ext == ".curv":
@@ -264,8 +276,10 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
             elif ext == ".vtu":
                 vtk.write_vtu(f, V, P, fields, comment=method)
             elif ext == ".npz":
-                extra = result.as_dict() if result is not None else {}
-                if result is not None:
+                extra = {}
+                if result is not None:  # the fields of the other formats, the flags, the method
+                    extra = result.as_dict(tensor=False)
+                    extra.update({f"flag_{name}": value for name, value in result.flags.items()})
                     extra["method"] = np.array(result.method)
                 arrays.write_npz(f, V, P, extra)
             elif ext == ".csv":
@@ -279,7 +293,7 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
     return path
 
 
-def read_with_result(path) -> tuple[np.ndarray, np.ndarray | list, Curvature | None]:
+def read_with_result(path) -> tuple[np.ndarray, np.ndarray | Polygons, Curvature | None]:
     """``(vertices, faces, result)`` of a mesh file, parsed once: ``result`` is the curvature
     the file carries (see `load_result`), or None for a plain mesh."""
     path = Path(path)
@@ -315,8 +329,9 @@ def load_result(path) -> Curvature:
     -------
     Curvature
         ``k1, k2`` and, when the file has them, ``normals, d1, d2`` (else NaN), ``valid`` (else
-        where ``k1`` is finite), ``reason``, ``tensor`` (``.npz`` only, else None) and ``method``
-        (as recorded in the file, else ``"unknown"``).
+        where ``k1`` is finite), ``reason``, the flags (``.npz``) and ``method`` (as recorded in
+        the file, else ``"unknown"``); ``tensor`` rebuilt from ``k1, k2, d1, d2`` (see `save`),
+        or read from an ``.npz`` of an earlier version that stored it.
 
     Raises
     ------
@@ -364,11 +379,13 @@ def _curvature(path, fields: dict, method: str, n: int | None = None) -> Curvatu
     k1, k2 = scalar("k1", np.float64), scalar("k2", np.float64)
     valid = scalar("valid", np.float64) != 0 if "valid" in fields else np.isfinite(k1)
     reason = scalar("reason", np.uint8) if "reason" in fields else np.where(valid, 0, 4).astype(np.uint8)
-    tensor = None
+    d1, d2 = vector("d1"), vector("d2")
     if "tensor" in fields:
         tensor = np.asarray(fields["tensor"], dtype=np.float64)
         if tensor.shape != (n, 3, 3):
             raise fail(path, "array 'tensor'", f"shape {tensor.shape}, expected ({n}, 3, 3)")
+    else:
+        tensor = tensor_from_principal(k1, k2, d1, d2)
     flags = {k[5:]: scalar(k, bool) for k in fields if k.startswith("flag_")}
-    return Curvature(normals=vector("normals"), k1=k1, k2=k2, d1=vector("d1"), d2=vector("d2"), tensor=tensor,
+    return Curvature(normals=vector("normals"), k1=k1, k2=k2, d1=d1, d2=d2, tensor=tensor,
                      valid=valid, reason=reason, method=method, flags=flags)
