@@ -138,3 +138,95 @@ def test_jet_sphere_both_orientations(flip):
     e1, e2 = signed_errors(SPHERE, "jet", flip=flip)
     # degree 4 absorbs the sphere's quartic term: errors below 0.1% of 1/r (quadric: 2%)
     assert max(np.abs(e1).max(), np.abs(e2).max()) < 5e-4
+
+
+def test_unrolled_kernels_are_the_generators_output():
+    """The unrolled fits in quadric.py are exactly what tests/_unroll_quadric.py generates (so
+    that they keep the operation order of the loops they replace)."""
+    import _unroll_quadric
+
+    assert _unroll_quadric.block_in_source() == _unroll_quadric.generate()
+
+
+_EXPONENTS = [(2, 0), (1, 1), (0, 2), (1, 0), (0, 1), (3, 0), (2, 1), (1, 2), (0, 3), (4, 0), (3, 1), (2, 2), (1, 3), (0, 4)]
+
+
+def _reference_fit(V, P, N, rings, degree):
+    """A straightforward per-vertex fit with numpy: the ring, its Householder-frame coordinates,
+    the first well-conditioned degree (full, then lower) by least squares on the design matrix
+    (``np.linalg.lstsq``, not normal equations), the generalized eigenvalues of
+    ``(II, I)`` by scipy. Returns k1, k2, the degree-reduced vertices and the vertices where a
+    design matrix's condition number lies between 1e5 (accepted here) and 1e7 (rejected here
+    and by `fit`'s pivot test, which sees its square): there the two may choose differently."""
+    from scipy.linalg import eigh
+
+    from curvtensor.estimators.kernels import tangent_bases
+    from curvtensor.mesh.adjacency import rings as ring_of, vertex_adjacency
+
+    offsets, neighbours = vertex_adjacency(P, len(V), V)
+    T1, T2 = tangent_bases(N)
+    sizes = {2: [5, 3], 3: [9, 5, 3], 4: [14, 9, 5, 3]}[degree]
+    k1, k2 = np.full(len(V), np.nan), np.full(len(V), np.nan)
+    reduced = np.zeros(len(V), dtype=bool)
+    unclear = np.zeros(len(V), dtype=bool)
+    for i in range(len(V)):
+        d = V[ring_of(offsets, neighbours, i, rings)] - V[i]
+        x, y, z = d @ T1[i], d @ T2[i], d @ N[i]
+        keep = (x != 0) | (y != 0)
+        x, y, z = x[keep], y[keep], z[keep]
+        if len(x) < 3:
+            continue
+        h = np.hypot(x, y).mean()
+        for size in sizes:
+            ex = _EXPONENTS[:5] if size == 5 else (_EXPONENTS[:3] if size == 3 else _EXPONENTS[:size])
+            D = np.stack([(x / h) ** a * (y / h) ** b for a, b in ex], axis=1)
+            if len(x) < size:
+                continue
+            cond = np.linalg.cond(D)
+            unclear[i] |= 1e5 <= cond < 1e7
+            if cond < 1e5:
+                c = np.linalg.lstsq(D, z / h, rcond=None)[0]
+                break
+        else:
+            continue
+        reduced[i] = size != sizes[0]
+        a, b, cc = c[0] / h, c[1] / h, c[2] / h
+        dd, ee = (c[3], c[4]) if size >= 5 else (0.0, 0.0)
+        first = np.array([[1 + dd * dd, dd * ee], [dd * ee, 1 + ee * ee]])
+        second = -np.array([[2 * a, b], [b, 2 * cc]]) / np.sqrt(1 + dd * dd + ee * ee)
+        k2[i], k1[i] = eigh(second, first, eigvals_only=True)
+    return k1, k2, reduced, unclear
+
+
+@pytest.mark.parametrize("degree", [2, 3, 4])
+def test_fit_matches_a_straightforward_least_squares(degree):
+    """On a jittered patch with its boundary (one-sided rings, lower degrees near the corners)
+    `fit` agrees with the numpy reference to round-off, reduced flags included."""
+    s = surfaces.saddle(13, sampling="random", seed=3)
+    V, P = s.vertices, as_polygons(s.faces, len(s.vertices))
+    N = vertex_normals(V, P)
+    for rings in (1, 2, 3):
+        k1, k2, _, _, reduced = quadric.fit(V, P, N, rings=rings, degree=degree)
+        r1, r2, r_reduced, unclear = _reference_fit(V, P, N, rings, degree)
+        assert unclear.sum() <= 2
+        k1, k2, reduced, r1, r2, r_reduced = (a[~unclear] for a in (k1, k2, reduced, r1, r2, r_reduced))
+        both = np.isfinite(r1)
+        assert (np.isfinite(k1) == both).all() and both.sum() > 100
+        scale = np.abs(r1[both]).max()
+        assert np.abs(k1[both] - r1[both]).max() < 1e-8 * scale
+        assert np.abs(k2[both] - r2[both]).max() < 1e-8 * scale
+        assert (reduced == r_reduced).all()
+
+
+def test_a_singular_jet_falls_back_to_the_quadric():
+    """A vertex whose neighbours lie on three lines through it: every cubic and quartic fit is
+    singular (x y (x - y) vanishes on them), the quadric is not: ``jet`` falls back to it, flags
+    the vertex as reduced and recovers the paraboloid z = -(x^2 + 3 y^2) / 2 (k1 = 3, k2 = 1)."""
+    t = np.array([-4, -3, -2, -1, 1, 2, 3, 4], float) * 0.05
+    xy = np.concatenate([np.stack([t, 0 * t], 1), np.stack([0 * t, t], 1), np.stack([t, t], 1)])
+    V = np.concatenate([[[0.0, 0.0, 0.0]], np.column_stack([xy, -(xy[:, 0] ** 2 + 3 * xy[:, 1] ** 2) / 2])])
+    P = as_polygons([list(range(len(V)))], len(V))  # one polygon: every vertex a neighbour of the centre
+    N = np.zeros_like(V)
+    N[0] = [0, 0, 1]
+    k1, k2, _, _, reduced = quadric.fit(V, P, N, rings=1, degree=4)
+    assert reduced[0] and abs(k1[0] - 3) < 1e-9 and abs(k2[0] - 1) < 1e-9
