@@ -12,12 +12,13 @@ vertex read it; the k-ring of a vertex is a breadth-first search over it (`colle
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from numba import njit, prange
 
-from .kernels import face_range
-from .normals import face_vector_areas
+from .kernels import face_range, vector_area
 from .polygons import Polygons, as_polygons, as_vertices, repeats_a_vertex
+from .topology import parallel_chunks
 
 __all__ = [
     "vertex_adjacency", "boundary_vertices", "rings", "collect_ring", "HUB", "NEAR", "near_coincident_edges",
@@ -52,20 +53,23 @@ def _sort_run(out, first, pos):
 
 
 @njit(cache=True)
-def _adjacency(offsets, indices, k, n_faces, keep, n):
-    """Vertex -> faces by a counting sort, then per vertex the distinct vertices of its faces
-    (a marker array removes repeats; each list is then sorted, by insertion when short)."""
+def _faces_by_vertex(offsets, indices, k, n_faces, keep, n):
+    """Vertex -> kept faces by a counting sort: the faces of ``i`` are
+    ``faces[count[i]:count[i + 1]]``, in increasing order. Also the bound on each vertex's
+    number of neighbours (the summed sizes of its faces, minus one each), as the prefix sums
+    ``bound``."""
     count = np.zeros(n + 1, dtype=np.int64)
-    bound = 0
+    bound = np.zeros(n + 1, dtype=np.int64)
     for f in range(n_faces):
         if not keep[f]:
             continue
         start, end = face_range(offsets, k, f)
-        bound += (end - start) * (end - start - 1)
         for c in range(start, end):
             count[indices[c] + 1] += 1
+            bound[indices[c] + 1] += end - start - 1
     for i in range(n):
         count[i + 1] += count[i]
+        bound[i + 1] += bound[i]
     faces = np.empty(count[n], dtype=np.int64)
     fill = count[:n].copy()
     for f in range(n_faces):
@@ -76,24 +80,61 @@ def _adjacency(offsets, indices, k, n_faces, keep, n):
             v = indices[c]
             faces[fill[v]] = f
             fill[v] += 1
-    mark = np.full(n, -1, dtype=np.int64)
+    return count, faces, bound
+
+
+#: Vertices per chunk of the parallel passes of `vertex_adjacency`.
+_CHUNK = 1 << 12
+
+
+@njit(cache=True, parallel=True)
+def _adjacency(offsets, indices, k, n_faces, keep, n, threads):
+    """Per vertex the distinct vertices of its faces (a marker array per thread removes repeats;
+    each list is then sorted, by insertion when short), written at its `_faces_by_vertex` bound
+    in parallel chunks of vertices, then packed. Each vertex's list is its own iteration's: the
+    same arrays whatever the number of threads."""
+    count, faces, bound = _faces_by_vertex(offsets, indices, k, n_faces, keep, n)
+    mark = np.full((threads, n), -1, dtype=np.int64)
+    wide = np.empty(bound[n], dtype=np.int64)
+    sizes = np.empty(n, dtype=np.int64)
+    n_chunks = (n + _CHUNK - 1) // _CHUNK
+    for chunk in prange(n_chunks):
+        t = numba.get_thread_id()
+        own = mark[t] if t < threads else np.full(n, -1, dtype=np.int64)  # not expected: own scratch
+        for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
+            first = pos = bound[i]
+            own[i] = i
+            for q in range(count[i], count[i + 1]):
+                start, end = face_range(offsets, k, faces[q])
+                for c in range(start, end):
+                    j = indices[c]
+                    if own[j] != i:
+                        own[j] = i
+                        wide[pos] = j
+                        pos += 1
+            _sort_run(wide, first, pos)
+            sizes[i] = pos - first
     out_offsets = np.zeros(n + 1, dtype=np.int64)
-    out = np.empty(bound, dtype=np.int64)
-    pos = 0
     for i in range(n):
-        first = pos
-        mark[i] = i
-        for q in range(count[i], count[i + 1]):
-            start, end = face_range(offsets, k, faces[q])
-            for c in range(start, end):
-                j = indices[c]
-                if mark[j] != i:
-                    mark[j] = i
-                    out[pos] = j
-                    pos += 1
-        _sort_run(out, first, pos)
-        out_offsets[i + 1] = pos
-    return out_offsets, out[:pos].copy()
+        out_offsets[i + 1] = out_offsets[i] + sizes[i]
+    out = np.empty(out_offsets[n], dtype=np.int64)
+    for chunk in prange(n_chunks):
+        for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
+            a, b = out_offsets[i], bound[i]
+            for q in range(sizes[i]):
+                out[a + q] = wide[b + q]
+    return out_offsets, out
+
+
+@njit(cache=True, parallel=True)
+def _drop_zero_area(vertices, offsets, indices, k, n_faces, keep):
+    """``keep[f] = False`` for the kept faces of zero vector area (`face_vector_areas`' zero
+    rows, computed alike), in parallel over the faces (each written by its own iteration)."""
+    for f in prange(n_faces):
+        if keep[f]:
+            start, end = face_range(offsets, k, f)
+            ax, ay, az = vector_area(vertices, indices, start, end)
+            keep[f] = ax != 0.0 or ay != 0.0 or az != 0.0
 
 
 def vertex_adjacency(
@@ -122,13 +163,16 @@ def vertex_adjacency(
     Notes
     -----
     Linear in the number of face corners (times the face size for polygons): a counting sort of
-    the corners by vertex, then one gather per vertex (numba).
+    the corners by vertex, then one gather per vertex, in parallel chunks of vertices (numba);
+    the same arrays whatever the number of threads.
     """
     P = polygons
+    n = int(n_vertices)
     keep = ~repeats_a_vertex(P)
-    if vertices is not None:
-        keep &= np.any(face_vector_areas(vertices, P) != 0.0, axis=1)
-    return _adjacency(P.offsets, P.indices, P.size, P.n_faces, keep, int(n_vertices))
+    with parallel_chunks(1, max(n, P.n_faces)):
+        if vertices is not None:
+            _drop_zero_area(vertices, P.kernel_offsets, P.indices, P.size, P.n_faces, keep)
+        return _adjacency(P.kernel_offsets, P.indices, P.size, P.n_faces, keep, n, numba.get_num_threads())
 
 
 def boundary_vertices(vertices, faces) -> np.ndarray:
