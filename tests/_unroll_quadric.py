@@ -2,9 +2,10 @@
 source holds exactly its output.
 
 The unrolled kernels are the loops of ``quadric._fit_range`` (moments summed over the points in
-order) and ``quadric._solve`` (the left-looking Cholesky, then the two triangular solves) written
-out in scalars for one degree: the same operations in the same order, so the same bits, without
-the loads, stores and index arithmetic of the loops. Regenerate after editing those loops:
+order) and ``quadric._solve`` (the left-looking Cholesky with the reciprocal of each pivot, then
+the two triangular solves) written out in scalars for one degree: the same operations in the
+same order, so the same bits, without the loads, stores and index arithmetic of the loops (the
+moments in a few passes over the points, each with few enough sums to stay in registers). Regenerate after editing those loops:
 
     python tests/_unroll_quadric.py > block.txt   # then paste between the markers in quadric.py
 """
@@ -47,19 +48,32 @@ def kernel(degree: int, name: str) -> str:
         f'    """The moments and the {size}-coefficient solve of the degree-{degree} fit, unrolled into scalars.',
         "",
         "    Fills ``M``, ``Z`` (for a lower-degree fallback) and ``coef[:5]``; returns False, ``coef``",
-        '    untouched, when a pivot is not above `PIVOT` times the largest diagonal entry."""',
-        "    " + " = ".join(f"m{a}{b}" for a, b in pairs) + " = 0.0",
-        "    " + " = ".join(f"z{a}{b}" for a, b in zpairs) + " = 0.0",
-        "    for q in range(m):",
-        "        x, y, w0 = xs[q] / h, ys[q] / h, zs[q] / h",
+        "    untouched, when a pivot is not above `PIVOT` times the largest diagonal entry. ``xs``",
+        '    and ``ys`` are left divided by ``h``."""',
     ]
-    for v in ("x", "y"):
-        out.append(f"        {v}2 = {v} * {v}")
-        out += [f"        {v}{a} = {v}{a - 1} * {v}" for a in range(3, top + 1)]
+    # the moments in passes over the points, few enough accumulators per pass to stay in
+    # registers: first the z moments (the coordinates divided by h, stored back), then the
+    # x^a y^b moments by total degree
+    groups = [[p for p in pairs if p[0] + p[1] in ds] for ds in ({2, 3, 4}, {5, 6}, {7}, {8})]
+    groups = [g for g in groups if g]
+    out.append("    " + " = ".join(f"z{a}{b}" for a, b in zpairs) + " = 0.0")
+    out.append("    for q in range(m):")
+    out.append("        x, y, w0 = xs[q] / h, ys[q] / h, zs[q] / h")
+    out.append("        xs[q], ys[q] = x, y")
+    out.append("        y2 = y * y")
+    out += [f"        y{a} = y{a - 1} * y" for a in range(3, degree + 1)]
     out += [f"        w{a} = w{a - 1} * x" for a in range(1, degree + 1)]
-    out += [f"        m{a}{b} += {_product(_power('x', a), _power('y', b))}" for a, b in pairs]
     out += [f"        z{a}{b} += {_product('w' + str(a), _power('y', b))}" for a, b in zpairs]
-    out += [f"    M[{a}, {b}] = m{a}{b}" for a, b in pairs]
+    for g in groups:
+        top_g = max(a + b for a, b in g)
+        out.append("    " + " = ".join(f"m{a}{b}" for a, b in g) + " = 0.0")
+        out.append("    for q in range(m):")
+        out.append("        x, y = xs[q], ys[q]")
+        for v in ("x", "y"):
+            out.append(f"        {v}2 = {v} * {v}")
+            out += [f"        {v}{a} = {v}{a - 1} * {v}" for a in range(3, top_g + 1)]
+        out += [f"        m{a}{b} += {_product(_power('x', a), _power('y', b))}" for a, b in g]
+        out += [f"    M[{a}, {b}] = m{a}{b}" for a, b in g]
     out += [f"    Z[{a}, {b}] = z{a}{b}" for a, b in zpairs]
 
     def A(p, c):
@@ -73,17 +87,17 @@ def kernel(degree: int, name: str) -> str:
     out += ["    if not (scale > 0.0):", "        return False", "    limit = PIVOT * scale"]
     for j in range(size):
         out.append(f"    s = {A(j, j)}" + "".join(f" - {L(j, k)} * {L(j, k)}" for k in range(j)))
-        out += ["    if not (s > limit):", "        return False", f"    {L(j, j)} = np.sqrt(s)"]
+        out += ["    if not (s > limit):", "        return False", f"    {L(j, j)} = np.sqrt(s)", f"    r{j} = 1.0 / {L(j, j)}"]
         for i in range(j + 1, size):
             terms = "".join(f" - {L(i, k)} * {L(j, k)}" for k in range(j))
-            out.append(f"    {L(i, j)} = ({A(i, j)}{terms}) / {L(j, j)}" if terms else f"    {L(i, j)} = {A(i, j)} / {L(j, j)}")
+            out.append(f"    {L(i, j)} = ({A(i, j)}{terms}) * r{j}" if terms else f"    {L(i, j)} = {A(i, j)} * r{j}")
     for i in range(size):  # L u = r
         terms = "".join(f" - {L(i, k)} * u{k}" for k in range(i))
         r = f"z{EX[i]}{EY[i]}"
-        out.append(f"    u{i} = ({r}{terms}) / {L(i, i)}" if terms else f"    u{i} = {r} / {L(i, i)}")
+        out.append(f"    u{i} = ({r}{terms}) * r{i}" if terms else f"    u{i} = {r} * r{i}")
     for i in range(size - 1, -1, -1):  # L^t u = u
         terms = "".join(f" - {L(k, i)} * u{k}" for k in range(i + 1, size))
-        out.append(f"    u{i} = (u{i}{terms}) / {L(i, i)}" if terms else f"    u{i} = u{i} / {L(i, i)}")
+        out.append(f"    u{i} = (u{i}{terms}) * r{i}" if terms else f"    u{i} = u{i} * r{i}")
     out.append("    " + ", ".join(f"coef[{p}]" for p in range(5)) + " = " + ", ".join(f"u{p}" for p in range(5)))
     out.append("    return True")
     return "\n".join(out) + "\n"

@@ -75,9 +75,10 @@ PIVOT = 1e-12
 
 
 @njit(cache=True)
-def _solve(A, r, m, x):
+def _solve(A, r, m, x, inv):
     """Solve the leading m x m symmetric system ``A x = r`` by Cholesky (``A`` is overwritten by
-    its factor, ``x`` (>= m,) receives the solution; nothing is allocated). Returns False when a
+    its factor, ``inv`` (>= m,) by the reciprocals of its diagonal, ``x`` (>= m,) receives the
+    solution; nothing is allocated). Returns False when a
     pivot is not above `PIVOT` times the largest diagonal entry (singular or ill-conditioned)."""
     scale = 0.0
     for p in range(m):
@@ -92,21 +93,22 @@ def _solve(A, r, m, x):
             return False
         d = np.sqrt(s)
         A[j, j] = d
+        inv[j] = 1.0 / d
         for i in range(j + 1, m):
             t = A[i, j]
             for k in range(j):
                 t -= A[i, k] * A[j, k]
-            A[i, j] = t / d
+            A[i, j] = t * inv[j]
     for i in range(m):  # L y = r
         t = r[i]
         for k in range(i):
             t -= A[i, k] * x[k]
-        x[i] = t / A[i, i]
+        x[i] = t * inv[i]
     for i in range(m - 1, -1, -1):  # L^t x = y
         t = x[i]
         for k in range(i + 1, m):
             t -= A[k, i] * x[k]
-        x[i] = t / A[i, i]
+        x[i] = t * inv[i]
     return True
 
 
@@ -118,19 +120,29 @@ def _unrolled_quadric(xs, ys, zs, m, h, M, Z, coef):
     """The moments and the 5-coefficient solve of the degree-2 fit, unrolled into scalars.
 
     Fills ``M``, ``Z`` (for a lower-degree fallback) and ``coef[:5]``; returns False, ``coef``
-    untouched, when a pivot is not above `PIVOT` times the largest diagonal entry."""
-    m02 = m03 = m04 = m11 = m12 = m13 = m20 = m21 = m22 = m30 = m31 = m40 = 0.0
+    untouched, when a pivot is not above `PIVOT` times the largest diagonal entry. ``xs``
+    and ``ys`` are left divided by ``h``."""
     z01 = z02 = z10 = z11 = z20 = 0.0
     for q in range(m):
         x, y, w0 = xs[q] / h, ys[q] / h, zs[q] / h
+        xs[q], ys[q] = x, y
+        y2 = y * y
+        w1 = w0 * x
+        w2 = w1 * x
+        z01 += w0 * y
+        z02 += w0 * y2
+        z10 += w1
+        z11 += w1 * y
+        z20 += w2
+    m02 = m03 = m04 = m11 = m12 = m13 = m20 = m21 = m22 = m30 = m31 = m40 = 0.0
+    for q in range(m):
+        x, y = xs[q], ys[q]
         x2 = x * x
         x3 = x2 * x
         x4 = x3 * x
         y2 = y * y
         y3 = y2 * y
         y4 = y3 * y
-        w1 = w0 * x
-        w2 = w1 * x
         m02 += y2
         m03 += y3
         m04 += y4
@@ -143,11 +155,6 @@ def _unrolled_quadric(xs, ys, zs, m, h, M, Z, coef):
         m30 += x3
         m31 += x3 * y
         m40 += x4
-        z01 += w0 * y
-        z02 += w0 * y2
-        z10 += w1
-        z11 += w1 * y
-        z20 += w2
     M[0, 2] = m02
     M[0, 3] = m03
     M[0, 4] = m04
@@ -177,42 +184,47 @@ def _unrolled_quadric(xs, ys, zs, m, h, M, Z, coef):
     if not (s > limit):
         return False
     l0_0 = np.sqrt(s)
-    l1_0 = m31 / l0_0
-    l2_0 = m22 / l0_0
-    l3_0 = m30 / l0_0
-    l4_0 = m21 / l0_0
+    r0 = 1.0 / l0_0
+    l1_0 = m31 * r0
+    l2_0 = m22 * r0
+    l3_0 = m30 * r0
+    l4_0 = m21 * r0
     s = m22 - l1_0 * l1_0
     if not (s > limit):
         return False
     l1_1 = np.sqrt(s)
-    l2_1 = (m13 - l2_0 * l1_0) / l1_1
-    l3_1 = (m21 - l3_0 * l1_0) / l1_1
-    l4_1 = (m12 - l4_0 * l1_0) / l1_1
+    r1 = 1.0 / l1_1
+    l2_1 = (m13 - l2_0 * l1_0) * r1
+    l3_1 = (m21 - l3_0 * l1_0) * r1
+    l4_1 = (m12 - l4_0 * l1_0) * r1
     s = m04 - l2_0 * l2_0 - l2_1 * l2_1
     if not (s > limit):
         return False
     l2_2 = np.sqrt(s)
-    l3_2 = (m12 - l3_0 * l2_0 - l3_1 * l2_1) / l2_2
-    l4_2 = (m03 - l4_0 * l2_0 - l4_1 * l2_1) / l2_2
+    r2 = 1.0 / l2_2
+    l3_2 = (m12 - l3_0 * l2_0 - l3_1 * l2_1) * r2
+    l4_2 = (m03 - l4_0 * l2_0 - l4_1 * l2_1) * r2
     s = m20 - l3_0 * l3_0 - l3_1 * l3_1 - l3_2 * l3_2
     if not (s > limit):
         return False
     l3_3 = np.sqrt(s)
-    l4_3 = (m11 - l4_0 * l3_0 - l4_1 * l3_1 - l4_2 * l3_2) / l3_3
+    r3 = 1.0 / l3_3
+    l4_3 = (m11 - l4_0 * l3_0 - l4_1 * l3_1 - l4_2 * l3_2) * r3
     s = m02 - l4_0 * l4_0 - l4_1 * l4_1 - l4_2 * l4_2 - l4_3 * l4_3
     if not (s > limit):
         return False
     l4_4 = np.sqrt(s)
-    u0 = z20 / l0_0
-    u1 = (z11 - l1_0 * u0) / l1_1
-    u2 = (z02 - l2_0 * u0 - l2_1 * u1) / l2_2
-    u3 = (z10 - l3_0 * u0 - l3_1 * u1 - l3_2 * u2) / l3_3
-    u4 = (z01 - l4_0 * u0 - l4_1 * u1 - l4_2 * u2 - l4_3 * u3) / l4_4
-    u4 = u4 / l4_4
-    u3 = (u3 - l4_3 * u4) / l3_3
-    u2 = (u2 - l3_2 * u3 - l4_2 * u4) / l2_2
-    u1 = (u1 - l2_1 * u2 - l3_1 * u3 - l4_1 * u4) / l1_1
-    u0 = (u0 - l1_0 * u1 - l2_0 * u2 - l3_0 * u3 - l4_0 * u4) / l0_0
+    r4 = 1.0 / l4_4
+    u0 = z20 * r0
+    u1 = (z11 - l1_0 * u0) * r1
+    u2 = (z02 - l2_0 * u0 - l2_1 * u1) * r2
+    u3 = (z10 - l3_0 * u0 - l3_1 * u1 - l3_2 * u2) * r3
+    u4 = (z01 - l4_0 * u0 - l4_1 * u1 - l4_2 * u2 - l4_3 * u3) * r4
+    u4 = u4 * r4
+    u3 = (u3 - l4_3 * u4) * r3
+    u2 = (u2 - l3_2 * u3 - l4_2 * u4) * r2
+    u1 = (u1 - l2_1 * u2 - l3_1 * u3 - l4_1 * u4) * r1
+    u0 = (u0 - l1_0 * u1 - l2_0 * u2 - l3_0 * u3 - l4_0 * u4) * r0
     coef[0], coef[1], coef[2], coef[3], coef[4] = u0, u1, u2, u3, u4
     return True
 
@@ -222,71 +234,19 @@ def _unrolled_quartic(xs, ys, zs, m, h, M, Z, coef):
     """The moments and the 14-coefficient solve of the degree-4 fit, unrolled into scalars.
 
     Fills ``M``, ``Z`` (for a lower-degree fallback) and ``coef[:5]``; returns False, ``coef``
-    untouched, when a pivot is not above `PIVOT` times the largest diagonal entry."""
-    m02 = m03 = m04 = m05 = m06 = m07 = m08 = m11 = m12 = m13 = m14 = m15 = m16 = m17 = m20 = m21 = m22 = m23 = m24 = m25 = m26 = m30 = m31 = m32 = m33 = m34 = m35 = m40 = m41 = m42 = m43 = m44 = m50 = m51 = m52 = m53 = m60 = m61 = m62 = m70 = m71 = m80 = 0.0
+    untouched, when a pivot is not above `PIVOT` times the largest diagonal entry. ``xs``
+    and ``ys`` are left divided by ``h``."""
     z01 = z02 = z03 = z04 = z10 = z11 = z12 = z13 = z20 = z21 = z22 = z30 = z31 = z40 = 0.0
     for q in range(m):
         x, y, w0 = xs[q] / h, ys[q] / h, zs[q] / h
-        x2 = x * x
-        x3 = x2 * x
-        x4 = x3 * x
-        x5 = x4 * x
-        x6 = x5 * x
-        x7 = x6 * x
-        x8 = x7 * x
+        xs[q], ys[q] = x, y
         y2 = y * y
         y3 = y2 * y
         y4 = y3 * y
-        y5 = y4 * y
-        y6 = y5 * y
-        y7 = y6 * y
-        y8 = y7 * y
         w1 = w0 * x
         w2 = w1 * x
         w3 = w2 * x
         w4 = w3 * x
-        m02 += y2
-        m03 += y3
-        m04 += y4
-        m05 += y5
-        m06 += y6
-        m07 += y7
-        m08 += y8
-        m11 += x * y
-        m12 += x * y2
-        m13 += x * y3
-        m14 += x * y4
-        m15 += x * y5
-        m16 += x * y6
-        m17 += x * y7
-        m20 += x2
-        m21 += x2 * y
-        m22 += x2 * y2
-        m23 += x2 * y3
-        m24 += x2 * y4
-        m25 += x2 * y5
-        m26 += x2 * y6
-        m30 += x3
-        m31 += x3 * y
-        m32 += x3 * y2
-        m33 += x3 * y3
-        m34 += x3 * y4
-        m35 += x3 * y5
-        m40 += x4
-        m41 += x4 * y
-        m42 += x4 * y2
-        m43 += x4 * y3
-        m44 += x4 * y4
-        m50 += x5
-        m51 += x5 * y
-        m52 += x5 * y2
-        m53 += x5 * y3
-        m60 += x6
-        m61 += x6 * y
-        m62 += x6 * y2
-        m70 += x7
-        m71 += x7 * y
-        m80 += x8
         z01 += w0 * y
         z02 += w0 * y2
         z03 += w0 * y3
@@ -301,46 +261,142 @@ def _unrolled_quartic(xs, ys, zs, m, h, M, Z, coef):
         z30 += w3
         z31 += w3 * y
         z40 += w4
+    m02 = m03 = m04 = m11 = m12 = m13 = m20 = m21 = m22 = m30 = m31 = m40 = 0.0
+    for q in range(m):
+        x, y = xs[q], ys[q]
+        x2 = x * x
+        x3 = x2 * x
+        x4 = x3 * x
+        y2 = y * y
+        y3 = y2 * y
+        y4 = y3 * y
+        m02 += y2
+        m03 += y3
+        m04 += y4
+        m11 += x * y
+        m12 += x * y2
+        m13 += x * y3
+        m20 += x2
+        m21 += x2 * y
+        m22 += x2 * y2
+        m30 += x3
+        m31 += x3 * y
+        m40 += x4
     M[0, 2] = m02
     M[0, 3] = m03
     M[0, 4] = m04
-    M[0, 5] = m05
-    M[0, 6] = m06
-    M[0, 7] = m07
-    M[0, 8] = m08
     M[1, 1] = m11
     M[1, 2] = m12
     M[1, 3] = m13
-    M[1, 4] = m14
-    M[1, 5] = m15
-    M[1, 6] = m16
-    M[1, 7] = m17
     M[2, 0] = m20
     M[2, 1] = m21
     M[2, 2] = m22
-    M[2, 3] = m23
-    M[2, 4] = m24
-    M[2, 5] = m25
-    M[2, 6] = m26
     M[3, 0] = m30
     M[3, 1] = m31
+    M[4, 0] = m40
+    m05 = m06 = m14 = m15 = m23 = m24 = m32 = m33 = m41 = m42 = m50 = m51 = m60 = 0.0
+    for q in range(m):
+        x, y = xs[q], ys[q]
+        x2 = x * x
+        x3 = x2 * x
+        x4 = x3 * x
+        x5 = x4 * x
+        x6 = x5 * x
+        y2 = y * y
+        y3 = y2 * y
+        y4 = y3 * y
+        y5 = y4 * y
+        y6 = y5 * y
+        m05 += y5
+        m06 += y6
+        m14 += x * y4
+        m15 += x * y5
+        m23 += x2 * y3
+        m24 += x2 * y4
+        m32 += x3 * y2
+        m33 += x3 * y3
+        m41 += x4 * y
+        m42 += x4 * y2
+        m50 += x5
+        m51 += x5 * y
+        m60 += x6
+    M[0, 5] = m05
+    M[0, 6] = m06
+    M[1, 4] = m14
+    M[1, 5] = m15
+    M[2, 3] = m23
+    M[2, 4] = m24
     M[3, 2] = m32
     M[3, 3] = m33
-    M[3, 4] = m34
-    M[3, 5] = m35
-    M[4, 0] = m40
     M[4, 1] = m41
     M[4, 2] = m42
-    M[4, 3] = m43
-    M[4, 4] = m44
     M[5, 0] = m50
     M[5, 1] = m51
-    M[5, 2] = m52
-    M[5, 3] = m53
     M[6, 0] = m60
+    m07 = m16 = m25 = m34 = m43 = m52 = m61 = m70 = 0.0
+    for q in range(m):
+        x, y = xs[q], ys[q]
+        x2 = x * x
+        x3 = x2 * x
+        x4 = x3 * x
+        x5 = x4 * x
+        x6 = x5 * x
+        x7 = x6 * x
+        y2 = y * y
+        y3 = y2 * y
+        y4 = y3 * y
+        y5 = y4 * y
+        y6 = y5 * y
+        y7 = y6 * y
+        m07 += y7
+        m16 += x * y6
+        m25 += x2 * y5
+        m34 += x3 * y4
+        m43 += x4 * y3
+        m52 += x5 * y2
+        m61 += x6 * y
+        m70 += x7
+    M[0, 7] = m07
+    M[1, 6] = m16
+    M[2, 5] = m25
+    M[3, 4] = m34
+    M[4, 3] = m43
+    M[5, 2] = m52
     M[6, 1] = m61
-    M[6, 2] = m62
     M[7, 0] = m70
+    m08 = m17 = m26 = m35 = m44 = m53 = m62 = m71 = m80 = 0.0
+    for q in range(m):
+        x, y = xs[q], ys[q]
+        x2 = x * x
+        x3 = x2 * x
+        x4 = x3 * x
+        x5 = x4 * x
+        x6 = x5 * x
+        x7 = x6 * x
+        x8 = x7 * x
+        y2 = y * y
+        y3 = y2 * y
+        y4 = y3 * y
+        y5 = y4 * y
+        y6 = y5 * y
+        y7 = y6 * y
+        y8 = y7 * y
+        m08 += y8
+        m17 += x * y7
+        m26 += x2 * y6
+        m35 += x3 * y5
+        m44 += x4 * y4
+        m53 += x5 * y3
+        m62 += x6 * y2
+        m71 += x7 * y
+        m80 += x8
+    M[0, 8] = m08
+    M[1, 7] = m17
+    M[2, 6] = m26
+    M[3, 5] = m35
+    M[4, 4] = m44
+    M[5, 3] = m53
+    M[6, 2] = m62
     M[7, 1] = m71
     M[8, 0] = m80
     Z[0, 1] = z01
@@ -378,177 +434,191 @@ def _unrolled_quartic(xs, ys, zs, m, h, M, Z, coef):
     if not (s > limit):
         return False
     l0_0 = np.sqrt(s)
-    l1_0 = m31 / l0_0
-    l2_0 = m22 / l0_0
-    l3_0 = m30 / l0_0
-    l4_0 = m21 / l0_0
-    l5_0 = m50 / l0_0
-    l6_0 = m41 / l0_0
-    l7_0 = m32 / l0_0
-    l8_0 = m23 / l0_0
-    l9_0 = m60 / l0_0
-    l10_0 = m51 / l0_0
-    l11_0 = m42 / l0_0
-    l12_0 = m33 / l0_0
-    l13_0 = m24 / l0_0
+    r0 = 1.0 / l0_0
+    l1_0 = m31 * r0
+    l2_0 = m22 * r0
+    l3_0 = m30 * r0
+    l4_0 = m21 * r0
+    l5_0 = m50 * r0
+    l6_0 = m41 * r0
+    l7_0 = m32 * r0
+    l8_0 = m23 * r0
+    l9_0 = m60 * r0
+    l10_0 = m51 * r0
+    l11_0 = m42 * r0
+    l12_0 = m33 * r0
+    l13_0 = m24 * r0
     s = m22 - l1_0 * l1_0
     if not (s > limit):
         return False
     l1_1 = np.sqrt(s)
-    l2_1 = (m13 - l2_0 * l1_0) / l1_1
-    l3_1 = (m21 - l3_0 * l1_0) / l1_1
-    l4_1 = (m12 - l4_0 * l1_0) / l1_1
-    l5_1 = (m41 - l5_0 * l1_0) / l1_1
-    l6_1 = (m32 - l6_0 * l1_0) / l1_1
-    l7_1 = (m23 - l7_0 * l1_0) / l1_1
-    l8_1 = (m14 - l8_0 * l1_0) / l1_1
-    l9_1 = (m51 - l9_0 * l1_0) / l1_1
-    l10_1 = (m42 - l10_0 * l1_0) / l1_1
-    l11_1 = (m33 - l11_0 * l1_0) / l1_1
-    l12_1 = (m24 - l12_0 * l1_0) / l1_1
-    l13_1 = (m15 - l13_0 * l1_0) / l1_1
+    r1 = 1.0 / l1_1
+    l2_1 = (m13 - l2_0 * l1_0) * r1
+    l3_1 = (m21 - l3_0 * l1_0) * r1
+    l4_1 = (m12 - l4_0 * l1_0) * r1
+    l5_1 = (m41 - l5_0 * l1_0) * r1
+    l6_1 = (m32 - l6_0 * l1_0) * r1
+    l7_1 = (m23 - l7_0 * l1_0) * r1
+    l8_1 = (m14 - l8_0 * l1_0) * r1
+    l9_1 = (m51 - l9_0 * l1_0) * r1
+    l10_1 = (m42 - l10_0 * l1_0) * r1
+    l11_1 = (m33 - l11_0 * l1_0) * r1
+    l12_1 = (m24 - l12_0 * l1_0) * r1
+    l13_1 = (m15 - l13_0 * l1_0) * r1
     s = m04 - l2_0 * l2_0 - l2_1 * l2_1
     if not (s > limit):
         return False
     l2_2 = np.sqrt(s)
-    l3_2 = (m12 - l3_0 * l2_0 - l3_1 * l2_1) / l2_2
-    l4_2 = (m03 - l4_0 * l2_0 - l4_1 * l2_1) / l2_2
-    l5_2 = (m32 - l5_0 * l2_0 - l5_1 * l2_1) / l2_2
-    l6_2 = (m23 - l6_0 * l2_0 - l6_1 * l2_1) / l2_2
-    l7_2 = (m14 - l7_0 * l2_0 - l7_1 * l2_1) / l2_2
-    l8_2 = (m05 - l8_0 * l2_0 - l8_1 * l2_1) / l2_2
-    l9_2 = (m42 - l9_0 * l2_0 - l9_1 * l2_1) / l2_2
-    l10_2 = (m33 - l10_0 * l2_0 - l10_1 * l2_1) / l2_2
-    l11_2 = (m24 - l11_0 * l2_0 - l11_1 * l2_1) / l2_2
-    l12_2 = (m15 - l12_0 * l2_0 - l12_1 * l2_1) / l2_2
-    l13_2 = (m06 - l13_0 * l2_0 - l13_1 * l2_1) / l2_2
+    r2 = 1.0 / l2_2
+    l3_2 = (m12 - l3_0 * l2_0 - l3_1 * l2_1) * r2
+    l4_2 = (m03 - l4_0 * l2_0 - l4_1 * l2_1) * r2
+    l5_2 = (m32 - l5_0 * l2_0 - l5_1 * l2_1) * r2
+    l6_2 = (m23 - l6_0 * l2_0 - l6_1 * l2_1) * r2
+    l7_2 = (m14 - l7_0 * l2_0 - l7_1 * l2_1) * r2
+    l8_2 = (m05 - l8_0 * l2_0 - l8_1 * l2_1) * r2
+    l9_2 = (m42 - l9_0 * l2_0 - l9_1 * l2_1) * r2
+    l10_2 = (m33 - l10_0 * l2_0 - l10_1 * l2_1) * r2
+    l11_2 = (m24 - l11_0 * l2_0 - l11_1 * l2_1) * r2
+    l12_2 = (m15 - l12_0 * l2_0 - l12_1 * l2_1) * r2
+    l13_2 = (m06 - l13_0 * l2_0 - l13_1 * l2_1) * r2
     s = m20 - l3_0 * l3_0 - l3_1 * l3_1 - l3_2 * l3_2
     if not (s > limit):
         return False
     l3_3 = np.sqrt(s)
-    l4_3 = (m11 - l4_0 * l3_0 - l4_1 * l3_1 - l4_2 * l3_2) / l3_3
-    l5_3 = (m40 - l5_0 * l3_0 - l5_1 * l3_1 - l5_2 * l3_2) / l3_3
-    l6_3 = (m31 - l6_0 * l3_0 - l6_1 * l3_1 - l6_2 * l3_2) / l3_3
-    l7_3 = (m22 - l7_0 * l3_0 - l7_1 * l3_1 - l7_2 * l3_2) / l3_3
-    l8_3 = (m13 - l8_0 * l3_0 - l8_1 * l3_1 - l8_2 * l3_2) / l3_3
-    l9_3 = (m50 - l9_0 * l3_0 - l9_1 * l3_1 - l9_2 * l3_2) / l3_3
-    l10_3 = (m41 - l10_0 * l3_0 - l10_1 * l3_1 - l10_2 * l3_2) / l3_3
-    l11_3 = (m32 - l11_0 * l3_0 - l11_1 * l3_1 - l11_2 * l3_2) / l3_3
-    l12_3 = (m23 - l12_0 * l3_0 - l12_1 * l3_1 - l12_2 * l3_2) / l3_3
-    l13_3 = (m14 - l13_0 * l3_0 - l13_1 * l3_1 - l13_2 * l3_2) / l3_3
+    r3 = 1.0 / l3_3
+    l4_3 = (m11 - l4_0 * l3_0 - l4_1 * l3_1 - l4_2 * l3_2) * r3
+    l5_3 = (m40 - l5_0 * l3_0 - l5_1 * l3_1 - l5_2 * l3_2) * r3
+    l6_3 = (m31 - l6_0 * l3_0 - l6_1 * l3_1 - l6_2 * l3_2) * r3
+    l7_3 = (m22 - l7_0 * l3_0 - l7_1 * l3_1 - l7_2 * l3_2) * r3
+    l8_3 = (m13 - l8_0 * l3_0 - l8_1 * l3_1 - l8_2 * l3_2) * r3
+    l9_3 = (m50 - l9_0 * l3_0 - l9_1 * l3_1 - l9_2 * l3_2) * r3
+    l10_3 = (m41 - l10_0 * l3_0 - l10_1 * l3_1 - l10_2 * l3_2) * r3
+    l11_3 = (m32 - l11_0 * l3_0 - l11_1 * l3_1 - l11_2 * l3_2) * r3
+    l12_3 = (m23 - l12_0 * l3_0 - l12_1 * l3_1 - l12_2 * l3_2) * r3
+    l13_3 = (m14 - l13_0 * l3_0 - l13_1 * l3_1 - l13_2 * l3_2) * r3
     s = m02 - l4_0 * l4_0 - l4_1 * l4_1 - l4_2 * l4_2 - l4_3 * l4_3
     if not (s > limit):
         return False
     l4_4 = np.sqrt(s)
-    l5_4 = (m31 - l5_0 * l4_0 - l5_1 * l4_1 - l5_2 * l4_2 - l5_3 * l4_3) / l4_4
-    l6_4 = (m22 - l6_0 * l4_0 - l6_1 * l4_1 - l6_2 * l4_2 - l6_3 * l4_3) / l4_4
-    l7_4 = (m13 - l7_0 * l4_0 - l7_1 * l4_1 - l7_2 * l4_2 - l7_3 * l4_3) / l4_4
-    l8_4 = (m04 - l8_0 * l4_0 - l8_1 * l4_1 - l8_2 * l4_2 - l8_3 * l4_3) / l4_4
-    l9_4 = (m41 - l9_0 * l4_0 - l9_1 * l4_1 - l9_2 * l4_2 - l9_3 * l4_3) / l4_4
-    l10_4 = (m32 - l10_0 * l4_0 - l10_1 * l4_1 - l10_2 * l4_2 - l10_3 * l4_3) / l4_4
-    l11_4 = (m23 - l11_0 * l4_0 - l11_1 * l4_1 - l11_2 * l4_2 - l11_3 * l4_3) / l4_4
-    l12_4 = (m14 - l12_0 * l4_0 - l12_1 * l4_1 - l12_2 * l4_2 - l12_3 * l4_3) / l4_4
-    l13_4 = (m05 - l13_0 * l4_0 - l13_1 * l4_1 - l13_2 * l4_2 - l13_3 * l4_3) / l4_4
+    r4 = 1.0 / l4_4
+    l5_4 = (m31 - l5_0 * l4_0 - l5_1 * l4_1 - l5_2 * l4_2 - l5_3 * l4_3) * r4
+    l6_4 = (m22 - l6_0 * l4_0 - l6_1 * l4_1 - l6_2 * l4_2 - l6_3 * l4_3) * r4
+    l7_4 = (m13 - l7_0 * l4_0 - l7_1 * l4_1 - l7_2 * l4_2 - l7_3 * l4_3) * r4
+    l8_4 = (m04 - l8_0 * l4_0 - l8_1 * l4_1 - l8_2 * l4_2 - l8_3 * l4_3) * r4
+    l9_4 = (m41 - l9_0 * l4_0 - l9_1 * l4_1 - l9_2 * l4_2 - l9_3 * l4_3) * r4
+    l10_4 = (m32 - l10_0 * l4_0 - l10_1 * l4_1 - l10_2 * l4_2 - l10_3 * l4_3) * r4
+    l11_4 = (m23 - l11_0 * l4_0 - l11_1 * l4_1 - l11_2 * l4_2 - l11_3 * l4_3) * r4
+    l12_4 = (m14 - l12_0 * l4_0 - l12_1 * l4_1 - l12_2 * l4_2 - l12_3 * l4_3) * r4
+    l13_4 = (m05 - l13_0 * l4_0 - l13_1 * l4_1 - l13_2 * l4_2 - l13_3 * l4_3) * r4
     s = m60 - l5_0 * l5_0 - l5_1 * l5_1 - l5_2 * l5_2 - l5_3 * l5_3 - l5_4 * l5_4
     if not (s > limit):
         return False
     l5_5 = np.sqrt(s)
-    l6_5 = (m51 - l6_0 * l5_0 - l6_1 * l5_1 - l6_2 * l5_2 - l6_3 * l5_3 - l6_4 * l5_4) / l5_5
-    l7_5 = (m42 - l7_0 * l5_0 - l7_1 * l5_1 - l7_2 * l5_2 - l7_3 * l5_3 - l7_4 * l5_4) / l5_5
-    l8_5 = (m33 - l8_0 * l5_0 - l8_1 * l5_1 - l8_2 * l5_2 - l8_3 * l5_3 - l8_4 * l5_4) / l5_5
-    l9_5 = (m70 - l9_0 * l5_0 - l9_1 * l5_1 - l9_2 * l5_2 - l9_3 * l5_3 - l9_4 * l5_4) / l5_5
-    l10_5 = (m61 - l10_0 * l5_0 - l10_1 * l5_1 - l10_2 * l5_2 - l10_3 * l5_3 - l10_4 * l5_4) / l5_5
-    l11_5 = (m52 - l11_0 * l5_0 - l11_1 * l5_1 - l11_2 * l5_2 - l11_3 * l5_3 - l11_4 * l5_4) / l5_5
-    l12_5 = (m43 - l12_0 * l5_0 - l12_1 * l5_1 - l12_2 * l5_2 - l12_3 * l5_3 - l12_4 * l5_4) / l5_5
-    l13_5 = (m34 - l13_0 * l5_0 - l13_1 * l5_1 - l13_2 * l5_2 - l13_3 * l5_3 - l13_4 * l5_4) / l5_5
+    r5 = 1.0 / l5_5
+    l6_5 = (m51 - l6_0 * l5_0 - l6_1 * l5_1 - l6_2 * l5_2 - l6_3 * l5_3 - l6_4 * l5_4) * r5
+    l7_5 = (m42 - l7_0 * l5_0 - l7_1 * l5_1 - l7_2 * l5_2 - l7_3 * l5_3 - l7_4 * l5_4) * r5
+    l8_5 = (m33 - l8_0 * l5_0 - l8_1 * l5_1 - l8_2 * l5_2 - l8_3 * l5_3 - l8_4 * l5_4) * r5
+    l9_5 = (m70 - l9_0 * l5_0 - l9_1 * l5_1 - l9_2 * l5_2 - l9_3 * l5_3 - l9_4 * l5_4) * r5
+    l10_5 = (m61 - l10_0 * l5_0 - l10_1 * l5_1 - l10_2 * l5_2 - l10_3 * l5_3 - l10_4 * l5_4) * r5
+    l11_5 = (m52 - l11_0 * l5_0 - l11_1 * l5_1 - l11_2 * l5_2 - l11_3 * l5_3 - l11_4 * l5_4) * r5
+    l12_5 = (m43 - l12_0 * l5_0 - l12_1 * l5_1 - l12_2 * l5_2 - l12_3 * l5_3 - l12_4 * l5_4) * r5
+    l13_5 = (m34 - l13_0 * l5_0 - l13_1 * l5_1 - l13_2 * l5_2 - l13_3 * l5_3 - l13_4 * l5_4) * r5
     s = m42 - l6_0 * l6_0 - l6_1 * l6_1 - l6_2 * l6_2 - l6_3 * l6_3 - l6_4 * l6_4 - l6_5 * l6_5
     if not (s > limit):
         return False
     l6_6 = np.sqrt(s)
-    l7_6 = (m33 - l7_0 * l6_0 - l7_1 * l6_1 - l7_2 * l6_2 - l7_3 * l6_3 - l7_4 * l6_4 - l7_5 * l6_5) / l6_6
-    l8_6 = (m24 - l8_0 * l6_0 - l8_1 * l6_1 - l8_2 * l6_2 - l8_3 * l6_3 - l8_4 * l6_4 - l8_5 * l6_5) / l6_6
-    l9_6 = (m61 - l9_0 * l6_0 - l9_1 * l6_1 - l9_2 * l6_2 - l9_3 * l6_3 - l9_4 * l6_4 - l9_5 * l6_5) / l6_6
-    l10_6 = (m52 - l10_0 * l6_0 - l10_1 * l6_1 - l10_2 * l6_2 - l10_3 * l6_3 - l10_4 * l6_4 - l10_5 * l6_5) / l6_6
-    l11_6 = (m43 - l11_0 * l6_0 - l11_1 * l6_1 - l11_2 * l6_2 - l11_3 * l6_3 - l11_4 * l6_4 - l11_5 * l6_5) / l6_6
-    l12_6 = (m34 - l12_0 * l6_0 - l12_1 * l6_1 - l12_2 * l6_2 - l12_3 * l6_3 - l12_4 * l6_4 - l12_5 * l6_5) / l6_6
-    l13_6 = (m25 - l13_0 * l6_0 - l13_1 * l6_1 - l13_2 * l6_2 - l13_3 * l6_3 - l13_4 * l6_4 - l13_5 * l6_5) / l6_6
+    r6 = 1.0 / l6_6
+    l7_6 = (m33 - l7_0 * l6_0 - l7_1 * l6_1 - l7_2 * l6_2 - l7_3 * l6_3 - l7_4 * l6_4 - l7_5 * l6_5) * r6
+    l8_6 = (m24 - l8_0 * l6_0 - l8_1 * l6_1 - l8_2 * l6_2 - l8_3 * l6_3 - l8_4 * l6_4 - l8_5 * l6_5) * r6
+    l9_6 = (m61 - l9_0 * l6_0 - l9_1 * l6_1 - l9_2 * l6_2 - l9_3 * l6_3 - l9_4 * l6_4 - l9_5 * l6_5) * r6
+    l10_6 = (m52 - l10_0 * l6_0 - l10_1 * l6_1 - l10_2 * l6_2 - l10_3 * l6_3 - l10_4 * l6_4 - l10_5 * l6_5) * r6
+    l11_6 = (m43 - l11_0 * l6_0 - l11_1 * l6_1 - l11_2 * l6_2 - l11_3 * l6_3 - l11_4 * l6_4 - l11_5 * l6_5) * r6
+    l12_6 = (m34 - l12_0 * l6_0 - l12_1 * l6_1 - l12_2 * l6_2 - l12_3 * l6_3 - l12_4 * l6_4 - l12_5 * l6_5) * r6
+    l13_6 = (m25 - l13_0 * l6_0 - l13_1 * l6_1 - l13_2 * l6_2 - l13_3 * l6_3 - l13_4 * l6_4 - l13_5 * l6_5) * r6
     s = m24 - l7_0 * l7_0 - l7_1 * l7_1 - l7_2 * l7_2 - l7_3 * l7_3 - l7_4 * l7_4 - l7_5 * l7_5 - l7_6 * l7_6
     if not (s > limit):
         return False
     l7_7 = np.sqrt(s)
-    l8_7 = (m15 - l8_0 * l7_0 - l8_1 * l7_1 - l8_2 * l7_2 - l8_3 * l7_3 - l8_4 * l7_4 - l8_5 * l7_5 - l8_6 * l7_6) / l7_7
-    l9_7 = (m52 - l9_0 * l7_0 - l9_1 * l7_1 - l9_2 * l7_2 - l9_3 * l7_3 - l9_4 * l7_4 - l9_5 * l7_5 - l9_6 * l7_6) / l7_7
-    l10_7 = (m43 - l10_0 * l7_0 - l10_1 * l7_1 - l10_2 * l7_2 - l10_3 * l7_3 - l10_4 * l7_4 - l10_5 * l7_5 - l10_6 * l7_6) / l7_7
-    l11_7 = (m34 - l11_0 * l7_0 - l11_1 * l7_1 - l11_2 * l7_2 - l11_3 * l7_3 - l11_4 * l7_4 - l11_5 * l7_5 - l11_6 * l7_6) / l7_7
-    l12_7 = (m25 - l12_0 * l7_0 - l12_1 * l7_1 - l12_2 * l7_2 - l12_3 * l7_3 - l12_4 * l7_4 - l12_5 * l7_5 - l12_6 * l7_6) / l7_7
-    l13_7 = (m16 - l13_0 * l7_0 - l13_1 * l7_1 - l13_2 * l7_2 - l13_3 * l7_3 - l13_4 * l7_4 - l13_5 * l7_5 - l13_6 * l7_6) / l7_7
+    r7 = 1.0 / l7_7
+    l8_7 = (m15 - l8_0 * l7_0 - l8_1 * l7_1 - l8_2 * l7_2 - l8_3 * l7_3 - l8_4 * l7_4 - l8_5 * l7_5 - l8_6 * l7_6) * r7
+    l9_7 = (m52 - l9_0 * l7_0 - l9_1 * l7_1 - l9_2 * l7_2 - l9_3 * l7_3 - l9_4 * l7_4 - l9_5 * l7_5 - l9_6 * l7_6) * r7
+    l10_7 = (m43 - l10_0 * l7_0 - l10_1 * l7_1 - l10_2 * l7_2 - l10_3 * l7_3 - l10_4 * l7_4 - l10_5 * l7_5 - l10_6 * l7_6) * r7
+    l11_7 = (m34 - l11_0 * l7_0 - l11_1 * l7_1 - l11_2 * l7_2 - l11_3 * l7_3 - l11_4 * l7_4 - l11_5 * l7_5 - l11_6 * l7_6) * r7
+    l12_7 = (m25 - l12_0 * l7_0 - l12_1 * l7_1 - l12_2 * l7_2 - l12_3 * l7_3 - l12_4 * l7_4 - l12_5 * l7_5 - l12_6 * l7_6) * r7
+    l13_7 = (m16 - l13_0 * l7_0 - l13_1 * l7_1 - l13_2 * l7_2 - l13_3 * l7_3 - l13_4 * l7_4 - l13_5 * l7_5 - l13_6 * l7_6) * r7
     s = m06 - l8_0 * l8_0 - l8_1 * l8_1 - l8_2 * l8_2 - l8_3 * l8_3 - l8_4 * l8_4 - l8_5 * l8_5 - l8_6 * l8_6 - l8_7 * l8_7
     if not (s > limit):
         return False
     l8_8 = np.sqrt(s)
-    l9_8 = (m43 - l9_0 * l8_0 - l9_1 * l8_1 - l9_2 * l8_2 - l9_3 * l8_3 - l9_4 * l8_4 - l9_5 * l8_5 - l9_6 * l8_6 - l9_7 * l8_7) / l8_8
-    l10_8 = (m34 - l10_0 * l8_0 - l10_1 * l8_1 - l10_2 * l8_2 - l10_3 * l8_3 - l10_4 * l8_4 - l10_5 * l8_5 - l10_6 * l8_6 - l10_7 * l8_7) / l8_8
-    l11_8 = (m25 - l11_0 * l8_0 - l11_1 * l8_1 - l11_2 * l8_2 - l11_3 * l8_3 - l11_4 * l8_4 - l11_5 * l8_5 - l11_6 * l8_6 - l11_7 * l8_7) / l8_8
-    l12_8 = (m16 - l12_0 * l8_0 - l12_1 * l8_1 - l12_2 * l8_2 - l12_3 * l8_3 - l12_4 * l8_4 - l12_5 * l8_5 - l12_6 * l8_6 - l12_7 * l8_7) / l8_8
-    l13_8 = (m07 - l13_0 * l8_0 - l13_1 * l8_1 - l13_2 * l8_2 - l13_3 * l8_3 - l13_4 * l8_4 - l13_5 * l8_5 - l13_6 * l8_6 - l13_7 * l8_7) / l8_8
+    r8 = 1.0 / l8_8
+    l9_8 = (m43 - l9_0 * l8_0 - l9_1 * l8_1 - l9_2 * l8_2 - l9_3 * l8_3 - l9_4 * l8_4 - l9_5 * l8_5 - l9_6 * l8_6 - l9_7 * l8_7) * r8
+    l10_8 = (m34 - l10_0 * l8_0 - l10_1 * l8_1 - l10_2 * l8_2 - l10_3 * l8_3 - l10_4 * l8_4 - l10_5 * l8_5 - l10_6 * l8_6 - l10_7 * l8_7) * r8
+    l11_8 = (m25 - l11_0 * l8_0 - l11_1 * l8_1 - l11_2 * l8_2 - l11_3 * l8_3 - l11_4 * l8_4 - l11_5 * l8_5 - l11_6 * l8_6 - l11_7 * l8_7) * r8
+    l12_8 = (m16 - l12_0 * l8_0 - l12_1 * l8_1 - l12_2 * l8_2 - l12_3 * l8_3 - l12_4 * l8_4 - l12_5 * l8_5 - l12_6 * l8_6 - l12_7 * l8_7) * r8
+    l13_8 = (m07 - l13_0 * l8_0 - l13_1 * l8_1 - l13_2 * l8_2 - l13_3 * l8_3 - l13_4 * l8_4 - l13_5 * l8_5 - l13_6 * l8_6 - l13_7 * l8_7) * r8
     s = m80 - l9_0 * l9_0 - l9_1 * l9_1 - l9_2 * l9_2 - l9_3 * l9_3 - l9_4 * l9_4 - l9_5 * l9_5 - l9_6 * l9_6 - l9_7 * l9_7 - l9_8 * l9_8
     if not (s > limit):
         return False
     l9_9 = np.sqrt(s)
-    l10_9 = (m71 - l10_0 * l9_0 - l10_1 * l9_1 - l10_2 * l9_2 - l10_3 * l9_3 - l10_4 * l9_4 - l10_5 * l9_5 - l10_6 * l9_6 - l10_7 * l9_7 - l10_8 * l9_8) / l9_9
-    l11_9 = (m62 - l11_0 * l9_0 - l11_1 * l9_1 - l11_2 * l9_2 - l11_3 * l9_3 - l11_4 * l9_4 - l11_5 * l9_5 - l11_6 * l9_6 - l11_7 * l9_7 - l11_8 * l9_8) / l9_9
-    l12_9 = (m53 - l12_0 * l9_0 - l12_1 * l9_1 - l12_2 * l9_2 - l12_3 * l9_3 - l12_4 * l9_4 - l12_5 * l9_5 - l12_6 * l9_6 - l12_7 * l9_7 - l12_8 * l9_8) / l9_9
-    l13_9 = (m44 - l13_0 * l9_0 - l13_1 * l9_1 - l13_2 * l9_2 - l13_3 * l9_3 - l13_4 * l9_4 - l13_5 * l9_5 - l13_6 * l9_6 - l13_7 * l9_7 - l13_8 * l9_8) / l9_9
+    r9 = 1.0 / l9_9
+    l10_9 = (m71 - l10_0 * l9_0 - l10_1 * l9_1 - l10_2 * l9_2 - l10_3 * l9_3 - l10_4 * l9_4 - l10_5 * l9_5 - l10_6 * l9_6 - l10_7 * l9_7 - l10_8 * l9_8) * r9
+    l11_9 = (m62 - l11_0 * l9_0 - l11_1 * l9_1 - l11_2 * l9_2 - l11_3 * l9_3 - l11_4 * l9_4 - l11_5 * l9_5 - l11_6 * l9_6 - l11_7 * l9_7 - l11_8 * l9_8) * r9
+    l12_9 = (m53 - l12_0 * l9_0 - l12_1 * l9_1 - l12_2 * l9_2 - l12_3 * l9_3 - l12_4 * l9_4 - l12_5 * l9_5 - l12_6 * l9_6 - l12_7 * l9_7 - l12_8 * l9_8) * r9
+    l13_9 = (m44 - l13_0 * l9_0 - l13_1 * l9_1 - l13_2 * l9_2 - l13_3 * l9_3 - l13_4 * l9_4 - l13_5 * l9_5 - l13_6 * l9_6 - l13_7 * l9_7 - l13_8 * l9_8) * r9
     s = m62 - l10_0 * l10_0 - l10_1 * l10_1 - l10_2 * l10_2 - l10_3 * l10_3 - l10_4 * l10_4 - l10_5 * l10_5 - l10_6 * l10_6 - l10_7 * l10_7 - l10_8 * l10_8 - l10_9 * l10_9
     if not (s > limit):
         return False
     l10_10 = np.sqrt(s)
-    l11_10 = (m53 - l11_0 * l10_0 - l11_1 * l10_1 - l11_2 * l10_2 - l11_3 * l10_3 - l11_4 * l10_4 - l11_5 * l10_5 - l11_6 * l10_6 - l11_7 * l10_7 - l11_8 * l10_8 - l11_9 * l10_9) / l10_10
-    l12_10 = (m44 - l12_0 * l10_0 - l12_1 * l10_1 - l12_2 * l10_2 - l12_3 * l10_3 - l12_4 * l10_4 - l12_5 * l10_5 - l12_6 * l10_6 - l12_7 * l10_7 - l12_8 * l10_8 - l12_9 * l10_9) / l10_10
-    l13_10 = (m35 - l13_0 * l10_0 - l13_1 * l10_1 - l13_2 * l10_2 - l13_3 * l10_3 - l13_4 * l10_4 - l13_5 * l10_5 - l13_6 * l10_6 - l13_7 * l10_7 - l13_8 * l10_8 - l13_9 * l10_9) / l10_10
+    r10 = 1.0 / l10_10
+    l11_10 = (m53 - l11_0 * l10_0 - l11_1 * l10_1 - l11_2 * l10_2 - l11_3 * l10_3 - l11_4 * l10_4 - l11_5 * l10_5 - l11_6 * l10_6 - l11_7 * l10_7 - l11_8 * l10_8 - l11_9 * l10_9) * r10
+    l12_10 = (m44 - l12_0 * l10_0 - l12_1 * l10_1 - l12_2 * l10_2 - l12_3 * l10_3 - l12_4 * l10_4 - l12_5 * l10_5 - l12_6 * l10_6 - l12_7 * l10_7 - l12_8 * l10_8 - l12_9 * l10_9) * r10
+    l13_10 = (m35 - l13_0 * l10_0 - l13_1 * l10_1 - l13_2 * l10_2 - l13_3 * l10_3 - l13_4 * l10_4 - l13_5 * l10_5 - l13_6 * l10_6 - l13_7 * l10_7 - l13_8 * l10_8 - l13_9 * l10_9) * r10
     s = m44 - l11_0 * l11_0 - l11_1 * l11_1 - l11_2 * l11_2 - l11_3 * l11_3 - l11_4 * l11_4 - l11_5 * l11_5 - l11_6 * l11_6 - l11_7 * l11_7 - l11_8 * l11_8 - l11_9 * l11_9 - l11_10 * l11_10
     if not (s > limit):
         return False
     l11_11 = np.sqrt(s)
-    l12_11 = (m35 - l12_0 * l11_0 - l12_1 * l11_1 - l12_2 * l11_2 - l12_3 * l11_3 - l12_4 * l11_4 - l12_5 * l11_5 - l12_6 * l11_6 - l12_7 * l11_7 - l12_8 * l11_8 - l12_9 * l11_9 - l12_10 * l11_10) / l11_11
-    l13_11 = (m26 - l13_0 * l11_0 - l13_1 * l11_1 - l13_2 * l11_2 - l13_3 * l11_3 - l13_4 * l11_4 - l13_5 * l11_5 - l13_6 * l11_6 - l13_7 * l11_7 - l13_8 * l11_8 - l13_9 * l11_9 - l13_10 * l11_10) / l11_11
+    r11 = 1.0 / l11_11
+    l12_11 = (m35 - l12_0 * l11_0 - l12_1 * l11_1 - l12_2 * l11_2 - l12_3 * l11_3 - l12_4 * l11_4 - l12_5 * l11_5 - l12_6 * l11_6 - l12_7 * l11_7 - l12_8 * l11_8 - l12_9 * l11_9 - l12_10 * l11_10) * r11
+    l13_11 = (m26 - l13_0 * l11_0 - l13_1 * l11_1 - l13_2 * l11_2 - l13_3 * l11_3 - l13_4 * l11_4 - l13_5 * l11_5 - l13_6 * l11_6 - l13_7 * l11_7 - l13_8 * l11_8 - l13_9 * l11_9 - l13_10 * l11_10) * r11
     s = m26 - l12_0 * l12_0 - l12_1 * l12_1 - l12_2 * l12_2 - l12_3 * l12_3 - l12_4 * l12_4 - l12_5 * l12_5 - l12_6 * l12_6 - l12_7 * l12_7 - l12_8 * l12_8 - l12_9 * l12_9 - l12_10 * l12_10 - l12_11 * l12_11
     if not (s > limit):
         return False
     l12_12 = np.sqrt(s)
-    l13_12 = (m17 - l13_0 * l12_0 - l13_1 * l12_1 - l13_2 * l12_2 - l13_3 * l12_3 - l13_4 * l12_4 - l13_5 * l12_5 - l13_6 * l12_6 - l13_7 * l12_7 - l13_8 * l12_8 - l13_9 * l12_9 - l13_10 * l12_10 - l13_11 * l12_11) / l12_12
+    r12 = 1.0 / l12_12
+    l13_12 = (m17 - l13_0 * l12_0 - l13_1 * l12_1 - l13_2 * l12_2 - l13_3 * l12_3 - l13_4 * l12_4 - l13_5 * l12_5 - l13_6 * l12_6 - l13_7 * l12_7 - l13_8 * l12_8 - l13_9 * l12_9 - l13_10 * l12_10 - l13_11 * l12_11) * r12
     s = m08 - l13_0 * l13_0 - l13_1 * l13_1 - l13_2 * l13_2 - l13_3 * l13_3 - l13_4 * l13_4 - l13_5 * l13_5 - l13_6 * l13_6 - l13_7 * l13_7 - l13_8 * l13_8 - l13_9 * l13_9 - l13_10 * l13_10 - l13_11 * l13_11 - l13_12 * l13_12
     if not (s > limit):
         return False
     l13_13 = np.sqrt(s)
-    u0 = z20 / l0_0
-    u1 = (z11 - l1_0 * u0) / l1_1
-    u2 = (z02 - l2_0 * u0 - l2_1 * u1) / l2_2
-    u3 = (z10 - l3_0 * u0 - l3_1 * u1 - l3_2 * u2) / l3_3
-    u4 = (z01 - l4_0 * u0 - l4_1 * u1 - l4_2 * u2 - l4_3 * u3) / l4_4
-    u5 = (z30 - l5_0 * u0 - l5_1 * u1 - l5_2 * u2 - l5_3 * u3 - l5_4 * u4) / l5_5
-    u6 = (z21 - l6_0 * u0 - l6_1 * u1 - l6_2 * u2 - l6_3 * u3 - l6_4 * u4 - l6_5 * u5) / l6_6
-    u7 = (z12 - l7_0 * u0 - l7_1 * u1 - l7_2 * u2 - l7_3 * u3 - l7_4 * u4 - l7_5 * u5 - l7_6 * u6) / l7_7
-    u8 = (z03 - l8_0 * u0 - l8_1 * u1 - l8_2 * u2 - l8_3 * u3 - l8_4 * u4 - l8_5 * u5 - l8_6 * u6 - l8_7 * u7) / l8_8
-    u9 = (z40 - l9_0 * u0 - l9_1 * u1 - l9_2 * u2 - l9_3 * u3 - l9_4 * u4 - l9_5 * u5 - l9_6 * u6 - l9_7 * u7 - l9_8 * u8) / l9_9
-    u10 = (z31 - l10_0 * u0 - l10_1 * u1 - l10_2 * u2 - l10_3 * u3 - l10_4 * u4 - l10_5 * u5 - l10_6 * u6 - l10_7 * u7 - l10_8 * u8 - l10_9 * u9) / l10_10
-    u11 = (z22 - l11_0 * u0 - l11_1 * u1 - l11_2 * u2 - l11_3 * u3 - l11_4 * u4 - l11_5 * u5 - l11_6 * u6 - l11_7 * u7 - l11_8 * u8 - l11_9 * u9 - l11_10 * u10) / l11_11
-    u12 = (z13 - l12_0 * u0 - l12_1 * u1 - l12_2 * u2 - l12_3 * u3 - l12_4 * u4 - l12_5 * u5 - l12_6 * u6 - l12_7 * u7 - l12_8 * u8 - l12_9 * u9 - l12_10 * u10 - l12_11 * u11) / l12_12
-    u13 = (z04 - l13_0 * u0 - l13_1 * u1 - l13_2 * u2 - l13_3 * u3 - l13_4 * u4 - l13_5 * u5 - l13_6 * u6 - l13_7 * u7 - l13_8 * u8 - l13_9 * u9 - l13_10 * u10 - l13_11 * u11 - l13_12 * u12) / l13_13
-    u13 = u13 / l13_13
-    u12 = (u12 - l13_12 * u13) / l12_12
-    u11 = (u11 - l12_11 * u12 - l13_11 * u13) / l11_11
-    u10 = (u10 - l11_10 * u11 - l12_10 * u12 - l13_10 * u13) / l10_10
-    u9 = (u9 - l10_9 * u10 - l11_9 * u11 - l12_9 * u12 - l13_9 * u13) / l9_9
-    u8 = (u8 - l9_8 * u9 - l10_8 * u10 - l11_8 * u11 - l12_8 * u12 - l13_8 * u13) / l8_8
-    u7 = (u7 - l8_7 * u8 - l9_7 * u9 - l10_7 * u10 - l11_7 * u11 - l12_7 * u12 - l13_7 * u13) / l7_7
-    u6 = (u6 - l7_6 * u7 - l8_6 * u8 - l9_6 * u9 - l10_6 * u10 - l11_6 * u11 - l12_6 * u12 - l13_6 * u13) / l6_6
-    u5 = (u5 - l6_5 * u6 - l7_5 * u7 - l8_5 * u8 - l9_5 * u9 - l10_5 * u10 - l11_5 * u11 - l12_5 * u12 - l13_5 * u13) / l5_5
-    u4 = (u4 - l5_4 * u5 - l6_4 * u6 - l7_4 * u7 - l8_4 * u8 - l9_4 * u9 - l10_4 * u10 - l11_4 * u11 - l12_4 * u12 - l13_4 * u13) / l4_4
-    u3 = (u3 - l4_3 * u4 - l5_3 * u5 - l6_3 * u6 - l7_3 * u7 - l8_3 * u8 - l9_3 * u9 - l10_3 * u10 - l11_3 * u11 - l12_3 * u12 - l13_3 * u13) / l3_3
-    u2 = (u2 - l3_2 * u3 - l4_2 * u4 - l5_2 * u5 - l6_2 * u6 - l7_2 * u7 - l8_2 * u8 - l9_2 * u9 - l10_2 * u10 - l11_2 * u11 - l12_2 * u12 - l13_2 * u13) / l2_2
-    u1 = (u1 - l2_1 * u2 - l3_1 * u3 - l4_1 * u4 - l5_1 * u5 - l6_1 * u6 - l7_1 * u7 - l8_1 * u8 - l9_1 * u9 - l10_1 * u10 - l11_1 * u11 - l12_1 * u12 - l13_1 * u13) / l1_1
-    u0 = (u0 - l1_0 * u1 - l2_0 * u2 - l3_0 * u3 - l4_0 * u4 - l5_0 * u5 - l6_0 * u6 - l7_0 * u7 - l8_0 * u8 - l9_0 * u9 - l10_0 * u10 - l11_0 * u11 - l12_0 * u12 - l13_0 * u13) / l0_0
+    r13 = 1.0 / l13_13
+    u0 = z20 * r0
+    u1 = (z11 - l1_0 * u0) * r1
+    u2 = (z02 - l2_0 * u0 - l2_1 * u1) * r2
+    u3 = (z10 - l3_0 * u0 - l3_1 * u1 - l3_2 * u2) * r3
+    u4 = (z01 - l4_0 * u0 - l4_1 * u1 - l4_2 * u2 - l4_3 * u3) * r4
+    u5 = (z30 - l5_0 * u0 - l5_1 * u1 - l5_2 * u2 - l5_3 * u3 - l5_4 * u4) * r5
+    u6 = (z21 - l6_0 * u0 - l6_1 * u1 - l6_2 * u2 - l6_3 * u3 - l6_4 * u4 - l6_5 * u5) * r6
+    u7 = (z12 - l7_0 * u0 - l7_1 * u1 - l7_2 * u2 - l7_3 * u3 - l7_4 * u4 - l7_5 * u5 - l7_6 * u6) * r7
+    u8 = (z03 - l8_0 * u0 - l8_1 * u1 - l8_2 * u2 - l8_3 * u3 - l8_4 * u4 - l8_5 * u5 - l8_6 * u6 - l8_7 * u7) * r8
+    u9 = (z40 - l9_0 * u0 - l9_1 * u1 - l9_2 * u2 - l9_3 * u3 - l9_4 * u4 - l9_5 * u5 - l9_6 * u6 - l9_7 * u7 - l9_8 * u8) * r9
+    u10 = (z31 - l10_0 * u0 - l10_1 * u1 - l10_2 * u2 - l10_3 * u3 - l10_4 * u4 - l10_5 * u5 - l10_6 * u6 - l10_7 * u7 - l10_8 * u8 - l10_9 * u9) * r10
+    u11 = (z22 - l11_0 * u0 - l11_1 * u1 - l11_2 * u2 - l11_3 * u3 - l11_4 * u4 - l11_5 * u5 - l11_6 * u6 - l11_7 * u7 - l11_8 * u8 - l11_9 * u9 - l11_10 * u10) * r11
+    u12 = (z13 - l12_0 * u0 - l12_1 * u1 - l12_2 * u2 - l12_3 * u3 - l12_4 * u4 - l12_5 * u5 - l12_6 * u6 - l12_7 * u7 - l12_8 * u8 - l12_9 * u9 - l12_10 * u10 - l12_11 * u11) * r12
+    u13 = (z04 - l13_0 * u0 - l13_1 * u1 - l13_2 * u2 - l13_3 * u3 - l13_4 * u4 - l13_5 * u5 - l13_6 * u6 - l13_7 * u7 - l13_8 * u8 - l13_9 * u9 - l13_10 * u10 - l13_11 * u11 - l13_12 * u12) * r13
+    u13 = u13 * r13
+    u12 = (u12 - l13_12 * u13) * r12
+    u11 = (u11 - l12_11 * u12 - l13_11 * u13) * r11
+    u10 = (u10 - l11_10 * u11 - l12_10 * u12 - l13_10 * u13) * r10
+    u9 = (u9 - l10_9 * u10 - l11_9 * u11 - l12_9 * u12 - l13_9 * u13) * r9
+    u8 = (u8 - l9_8 * u9 - l10_8 * u10 - l11_8 * u11 - l12_8 * u12 - l13_8 * u13) * r8
+    u7 = (u7 - l8_7 * u8 - l9_7 * u9 - l10_7 * u10 - l11_7 * u11 - l12_7 * u12 - l13_7 * u13) * r7
+    u6 = (u6 - l7_6 * u7 - l8_6 * u8 - l9_6 * u9 - l10_6 * u10 - l11_6 * u11 - l12_6 * u12 - l13_6 * u13) * r6
+    u5 = (u5 - l6_5 * u6 - l7_5 * u7 - l8_5 * u8 - l9_5 * u9 - l10_5 * u10 - l11_5 * u11 - l12_5 * u12 - l13_5 * u13) * r5
+    u4 = (u4 - l5_4 * u5 - l6_4 * u6 - l7_4 * u7 - l8_4 * u8 - l9_4 * u9 - l10_4 * u10 - l11_4 * u11 - l12_4 * u12 - l13_4 * u13) * r4
+    u3 = (u3 - l4_3 * u4 - l5_3 * u5 - l6_3 * u6 - l7_3 * u7 - l8_3 * u8 - l9_3 * u9 - l10_3 * u10 - l11_3 * u11 - l12_3 * u12 - l13_3 * u13) * r3
+    u2 = (u2 - l3_2 * u3 - l4_2 * u4 - l5_2 * u5 - l6_2 * u6 - l7_2 * u7 - l8_2 * u8 - l9_2 * u9 - l10_2 * u10 - l11_2 * u11 - l12_2 * u12 - l13_2 * u13) * r2
+    u1 = (u1 - l2_1 * u2 - l3_1 * u3 - l4_1 * u4 - l5_1 * u5 - l6_1 * u6 - l7_1 * u7 - l8_1 * u8 - l9_1 * u9 - l10_1 * u10 - l11_1 * u11 - l12_1 * u12 - l13_1 * u13) * r1
+    u0 = (u0 - l1_0 * u1 - l2_0 * u2 - l3_0 * u3 - l4_0 * u4 - l5_0 * u5 - l6_0 * u6 - l7_0 * u7 - l8_0 * u8 - l9_0 * u9 - l10_0 * u10 - l11_0 * u11 - l12_0 * u12 - l13_0 * u13) * r0
     coef[0], coef[1], coef[2], coef[3], coef[4] = u0, u1, u2, u3, u4
     return True
 # --- end generated ---
@@ -559,13 +629,13 @@ CHUNK = 1 << 10
 
 
 @njit(cache=True, parallel=True)
-def _fit(vertices, normals, offsets, neighbours, rings, degree, k1, k2, d1, d2, reduced, reason, threads):
-    """Fit every vertex: chunks of `CHUNK` consecutive vertices in parallel (``threads`` of
-    them at a time), each thread with its own ring scratch, each vertex written by one thread
-    only (a gather: race-free, and the same arithmetic whatever the number of threads)."""
+def _fit(vertices, normals, offsets, neighbours, rings, degree, k1, k2, d1, d2, reduced, reason, mark, ring):
+    """Fit every vertex: chunks of `CHUNK` consecutive vertices in parallel, each thread with its
+    own ring scratch (rows of ``mark``, filled with -1, and ``ring``: (threads, n) int64), each
+    vertex written by one thread only (a gather: race-free, and the same arithmetic whatever the
+    number of threads)."""
     n = vertices.shape[0]
-    mark = np.full((threads, n), -1, dtype=np.int64)
-    ring = np.empty((threads, n), dtype=np.int64)
+    threads = mark.shape[0]
     for chunk in prange((n + CHUNK - 1) // CHUNK):
         lo, hi = chunk * CHUNK, min(n, (chunk + 1) * CHUNK)
         t = numba.get_thread_id()
@@ -587,6 +657,7 @@ def _fit_range(vertices, normals, offsets, neighbours, rings, degree, k1, k2, d1
     A = np.empty((14, 14))
     r = np.empty(14)
     coef = np.empty(14)
+    inv = np.empty(14)
     # moments sum x^i y^j (i + j <= 2 degree) and sum z x^i y^j (i + j <= degree) of the points,
     # from the powers of each point's coordinates (PX[i, q] = x_q^i; grown with the rings)
     M = np.empty((9, 9))
@@ -672,7 +743,7 @@ def _fit_range(vertices, normals, offsets, neighbours, rings, degree, k1, k2, d1
                     r[p] = Z[_EX[p], _EY[p]]
                     for c in range(size):
                         A[p, c] = M[_EX[p] + _EX[c], _EY[p] + _EY[c]]
-                ok = _solve(A, r, size, coef)
+                ok = _solve(A, r, size, coef, inv)
                 if ok:
                     if size < sizes[0]:
                         reduced[i] = True
@@ -751,8 +822,10 @@ def _run(vertices, polygons, normals, rings, degree):
     reduced = np.zeros(n, dtype=bool)
     reason = np.zeros(n, dtype=np.uint8)
     with parallel_chunks(1, n):  # chunks of `CHUNK` vertices, one at a time
-        _fit(vertices, normals, offsets, neighbours, int(rings), int(degree), k1, k2, d1, d2, reduced, reason,
-             numba.get_num_threads())  # fmt: skip
+        threads = numba.get_num_threads()
+        mark, ring = np.full((threads, n), -1, dtype=np.int64), np.empty((threads, n), dtype=np.int64)
+        _fit(vertices, normals, offsets, neighbours, int(rings), int(degree), k1, k2, d1, d2, reduced, reason, mark,
+             ring)  # fmt: skip
     return k1, k2, d1, d2, reduced, reason
 
 

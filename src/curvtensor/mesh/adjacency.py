@@ -87,18 +87,33 @@ def _faces_by_vertex(offsets, indices, k, n_faces, keep, n):
 _CHUNK = 1 << 12
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)
 def _adjacency(offsets, indices, k, n_faces, keep, n, threads):
     """Per vertex the distinct vertices of its faces (a marker array per thread removes repeats;
     each list is then sorted, by insertion when short), written at its `_faces_by_vertex` bound
     in parallel chunks of vertices, then packed. Each vertex's list is its own iteration's: the
-    same arrays whatever the number of threads."""
+    same arrays whatever the number of threads. (The allocations are here, outside the parallel
+    kernels, which numba would otherwise turn into parallel loops of their own.)"""
     count, faces, bound = _faces_by_vertex(offsets, indices, k, n_faces, keep, n)
     mark = np.full((threads, n), -1, dtype=np.int64)
     wide = np.empty(bound[n], dtype=np.int64)
     sizes = np.empty(n, dtype=np.int64)
-    n_chunks = (n + _CHUNK - 1) // _CHUNK
-    for chunk in prange(n_chunks):
+    _gather_neighbours(offsets, indices, k, count, faces, bound, mark, wide, sizes)
+    out_offsets = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        out_offsets[i + 1] = out_offsets[i] + sizes[i]
+    out = np.empty(out_offsets[n], dtype=np.int64)
+    _pack(bound, wide, sizes, out_offsets, out)
+    return out_offsets, out
+
+
+@njit(cache=True, parallel=True)
+def _gather_neighbours(offsets, indices, k, count, faces, bound, mark, wide, sizes):
+    """The neighbours of each vertex ``i``, sorted, to ``wide[bound[i]:bound[i] + sizes[i]]``;
+    ``mark`` (threads, n) is each thread's marker row."""
+    n = sizes.shape[0]
+    threads = mark.shape[0]
+    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
         t = numba.get_thread_id()
         own = mark[t] if t < threads else np.full(n, -1, dtype=np.int64)  # not expected: own scratch
         for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
@@ -114,16 +129,16 @@ def _adjacency(offsets, indices, k, n_faces, keep, n, threads):
                         pos += 1
             _sort_run(wide, first, pos)
             sizes[i] = pos - first
-    out_offsets = np.zeros(n + 1, dtype=np.int64)
-    for i in range(n):
-        out_offsets[i + 1] = out_offsets[i] + sizes[i]
-    out = np.empty(out_offsets[n], dtype=np.int64)
-    for chunk in prange(n_chunks):
+
+
+@njit(cache=True, parallel=True)
+def _pack(bound, wide, sizes, out_offsets, out):
+    n = sizes.shape[0]
+    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
         for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
             a, b = out_offsets[i], bound[i]
             for q in range(sizes[i]):
                 out[a + q] = wide[b + q]
-    return out_offsets, out
 
 
 @njit(cache=True, parallel=True)
@@ -169,9 +184,10 @@ def vertex_adjacency(
     P = polygons
     n = int(n_vertices)
     keep = ~repeats_a_vertex(P)
-    with parallel_chunks(1, max(n, P.n_faces)):
-        if vertices is not None:
+    if vertices is not None:
+        with parallel_chunks(_CHUNK, P.n_faces):
             _drop_zero_area(vertices, P.kernel_offsets, P.indices, P.size, P.n_faces, keep)
+    with parallel_chunks(1, n):  # chunks of `_CHUNK` vertices, one at a time
         return _adjacency(P.kernel_offsets, P.indices, P.size, P.n_faces, keep, n, numba.get_num_threads())
 
 
