@@ -109,3 +109,37 @@ def test_near_coincident_edges_of_a_uv_pole():
     # each pole is 13 copies in a chain of 12 round-off edges
     assert len(pairs) == 24
     assert set(np.unique(pairs).tolist()) == set(range(13)) | set(range(6 * 13, 7 * 13))
+
+
+def test_indexed_adjacency_matches_sets_with_zero_area_and_repeating_faces():
+    """`vertex_adjacency_indexed` through the topology check's corner index: the straightforward
+    sets over the faces of nonzero area that repeat no vertex, and the arrays of
+    `vertex_adjacency` with the vertices (triangles and quads, one and two threads)."""
+    import numba
+    import numpy as np
+
+    from curvtensor.mesh.adjacency import vertex_adjacency_indexed
+    from curvtensor.mesh.topology import check_indexed
+
+    s = surfaces.saddle(9, sampling="random")
+    V = s.vertices.copy()
+    V[20] = V[21]  # faces through the edge 20-21 collapse to zero area
+    tri = s.faces.copy()
+    tri[3] = [tri[3, 0], tri[3, 0], tri[3, 1]]  # repeats a vertex
+    quads = np.array([[0, 1, 10, 9], [1, 2, 11, 10], [2, 3, 12, 12], [20, 21, 30, 29]])
+    for faces in (tri, quads):
+        P = as_polygons(faces, len(V))
+        topo, corners = check_indexed(V, P, len(V))
+        assert topo.zero_area_faces.any() or faces is quads
+        kept = [f for f, z in zip(faces.tolist(), topo.zero_area_faces) if not z]
+        ref = _reference(kept, len(V))
+        expected = vertex_adjacency(P, len(V), V)
+        for threads in (1, 2):
+            previous = numba.get_num_threads()
+            numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+            try:
+                offsets, nb = vertex_adjacency_indexed(P, corners, topo.zero_area_faces)
+            finally:
+                numba.set_num_threads(previous)
+            assert [nb[offsets[i] : offsets[i + 1]].tolist() for i in range(len(V))] == ref
+            assert np.array_equal(offsets, expected[0]) and np.array_equal(nb, expected[1])

@@ -13,7 +13,7 @@ import warnings
 import numpy as np
 
 from ..errors import MeshError, MeshWarning
-from ..mesh.adjacency import snap_near_coincident
+from ..mesh.adjacency import snap_near_coincident, vertex_adjacency_indexed
 from ..mesh.measure import fan_triangles
 from ..mesh.normals import NORMAL_WEIGHTS, vertex_normals
 from ..mesh.kernels import SMALL_FACE
@@ -228,8 +228,9 @@ def _estimate(V: np.ndarray, P: Polygons, estimate, normals, options: dict):
     `curvtensor.mesh.topology.check_indexed`, built once by the topology check; the paper's
     method then gathers through it (`taubin.estimate_indexed`: its normals, tensor and
     principal values in one pass over the vertices on every core, no accumulator), and the
-    other methods' area normals likewise. Same values to the last bit as the face loops,
-    whatever the number of threads."""
+    other methods' area normals likewise; ``quadric`` and ``jet`` read their neighbours through
+    it too (`curvtensor.mesh.adjacency.vertex_adjacency_indexed`). Same values to the last bit as
+    the face loops, whatever the number of threads."""
     Q = _for_estimators(P)
     if not P.size or Q is not P:  # mixed polygons, or faces the methods get as fans
         topo = check_validated(V, P, len(V))
@@ -243,6 +244,14 @@ def _estimate(V: np.ndarray, P: Polygons, estimate, normals, options: dict):
         N, fields = taubin.estimate_indexed(V, P, corners, given)
         return topo, N, fields
     N = _normals(V, P, normals, corners)
+    from . import quadric
+
+    if estimate is quadric.estimate or estimate is quadric.estimate_jet:  # their neighbours from the index
+        adjacency = vertex_adjacency_indexed(P, corners, topo.zero_area_faces)
+        del corners
+        if estimate is quadric.estimate_jet:
+            options = {"degree": quadric.JET_DEGREE, **options}
+        return topo, N, quadric.estimate_indexed(V, P, N, adjacency, **options)
     del corners
     return topo, N, estimate(V, P, N, **options)
 

@@ -57,10 +57,13 @@ from .kernels import householder_basis, principal_from_form, tensor_from_princip
 
 DEGENERATE_REASON = np.uint8(Reason.DEGENERATE)
 
-__all__ = ["estimate", "estimate_jet", "fit", "DEFAULT_RINGS", "PIVOT"]
+__all__ = ["estimate", "estimate_jet", "estimate_indexed", "fit", "DEFAULT_RINGS", "JET_DEGREE", "PIVOT"]
 
 #: Default neighbourhood of the fit, in rings of the adjacency.
 DEFAULT_RINGS = 2
+
+#: Default degree of the method ``jet``.
+JET_DEGREE = 4
 
 
 #: Exponents ``(i, j)`` of the fitted monomials ``x^i y^j``, in the order of the coefficients:
@@ -808,15 +811,16 @@ def fit(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, *, rings:
     return _run(vertices, polygons, normals, rings, degree)[:5]
 
 
-def _run(vertices, polygons, normals, rings, degree):
+def _run(vertices, polygons, normals, rings, degree, adjacency=None):
     """`fit`, and (n,) uint8 ``Reason.DEGENERATE`` where there were three usable points or more
-    but every fit was singular (or its curvature overflowed), 0 elsewhere."""
+    but every fit was singular (or its curvature overflowed), 0 elsewhere; ``adjacency``: the
+    `vertex_adjacency` of the mesh (with ``vertices``), or None to build it."""
     if isinstance(rings, bool) or not isinstance(rings, (int, np.integer)) or rings < 1:
         raise ValueError(f"rings must be an integer >= 1, got {rings!r}")
     if degree not in (2, 3, 4) or isinstance(degree, bool):
         raise ValueError(f"degree must be 2, 3 or 4, got {degree!r}")
     n = len(vertices)
-    offsets, neighbours = vertex_adjacency(polygons, n, vertices)
+    offsets, neighbours = vertex_adjacency(polygons, n, vertices) if adjacency is None else adjacency
     k1, k2 = np.empty(n), np.empty(n)
     d1, d2 = np.empty((n, 3)), np.empty((n, 3))
     reduced = np.zeros(n, dtype=bool)
@@ -855,7 +859,18 @@ def estimate(
         neighbourhood. ``flags["reduced"]`` (n,) bool: True where too few neighbours forced a
         lower-degree fit.
     """
-    k1, k2, d1, d2, reduced, reason = _run(vertices, polygons, normals, rings, degree)
+    return estimate_indexed(vertices, polygons, normals, None, rings=rings, degree=degree)
+
+
+def estimate_indexed(
+    vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, adjacency, *, rings: int = DEFAULT_RINGS,
+    degree: int = 2,
+) -> dict:  # fmt: skip
+    """`estimate` with the neighbours already at hand: ``adjacency`` is ``(offsets, neighbours)``
+    as `curvtensor.mesh.adjacency.vertex_adjacency` returns them for these vertices (zero-area
+    faces ignored; `curvtensor.curvature` builds them from the topology check's corner index
+    with `curvtensor.mesh.adjacency.vertex_adjacency_indexed`), or None to build them here."""
+    k1, k2, d1, d2, reduced, reason = _run(vertices, polygons, normals, rings, degree, adjacency)
     return {
         "tensor": tensor_from_principal(k1, k2, d1, d2), "k1": k1, "k2": k2, "d1": d1, "d2": d2,
         "reason": reason, "flags": {"reduced": reduced},
@@ -863,8 +878,9 @@ def estimate(
 
 
 def estimate_jet(
-    vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, *, rings: int = DEFAULT_RINGS, degree: int = 4
-) -> dict:
+    vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, *, rings: int = DEFAULT_RINGS,
+    degree: int = JET_DEGREE,
+) -> dict:  # fmt: skip
     """``jet``: a polynomial height function of degree 4 (default) or 3 over ``rings`` rings.
 
     F. Cazals and M. Pouget, "Estimating differential quantities using polynomial fitting of

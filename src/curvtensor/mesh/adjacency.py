@@ -21,7 +21,7 @@ from .polygons import Polygons, as_polygons, as_vertices, repeats_a_vertex
 from .topology import parallel_chunks
 
 __all__ = [
-    "vertex_adjacency", "boundary_vertices", "rings", "collect_ring", "HUB", "NEAR", "near_coincident_edges",
+    "vertex_adjacency", "vertex_adjacency_indexed", "boundary_vertices", "rings", "collect_ring", "HUB", "NEAR", "near_coincident_edges",
     "snap_near_coincident",
 ]  # fmt: skip
 
@@ -189,6 +189,77 @@ def vertex_adjacency(
             _drop_zero_area(vertices, P.kernel_offsets, P.indices, P.size, P.n_faces, keep)
     with parallel_chunks(1, n):  # chunks of `_CHUNK` vertices, one at a time
         return _adjacency(P.kernel_offsets, P.indices, P.size, P.n_faces, keep, n, numba.get_num_threads())
+
+
+def vertex_adjacency_indexed(polygons: Polygons, corners, skip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`vertex_adjacency` for faces of one size, read through the vertex-to-corner index that
+    `curvtensor.mesh.topology.check_indexed` builds (no counting sort of its own).
+
+    Parameters
+    ----------
+    polygons : Polygons
+        Validated faces with ``polygons.size > 0``.
+    corners : curvtensor.mesh.topology.Corners
+        Their vertex-to-corner index (faces repeating a vertex are not in it).
+    skip : (m,) bool
+        Faces to ignore as well: the topology check's ``zero_area_faces`` gives the
+        neighbours of ``vertex_adjacency(polygons, n, vertices)`` (the faces of zero vector area).
+
+    Returns
+    -------
+    offsets, neighbours
+        As `vertex_adjacency`'s: the same arrays.
+    """
+    n = len(corners.start) - 1
+    with parallel_chunks(1, n):  # chunks of `_CHUNK` vertices, one at a time
+        return _adjacency_indexed(
+            polygons.indices, polygons.size, corners.start, corners.corner, skip, numba.get_num_threads()
+        )
+
+
+@njit(cache=True)
+def _adjacency_indexed(indices, k, start, corner, skip, threads):
+    """`_adjacency` through the corner index: vertex ``i``'s neighbours are bounded by
+    ``(k - 1)`` per corner, so the wide rows start at ``(k - 1) start[i]``."""
+    n = start.shape[0] - 1
+    bound = np.empty(n + 1, dtype=np.int64)
+    for i in range(n + 1):
+        bound[i] = (k - 1) * np.int64(start[i])
+    mark = np.full((threads, n), -1, dtype=np.int64)
+    wide = np.empty(bound[n], dtype=np.int64)
+    sizes = np.empty(n, dtype=np.int64)
+    _gather_indexed(indices, k, start, corner, skip, bound, mark, wide, sizes)
+    out_offsets = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        out_offsets[i + 1] = out_offsets[i] + sizes[i]
+    out = np.empty(out_offsets[n], dtype=np.int64)
+    _pack(bound, wide, sizes, out_offsets, out)
+    return out_offsets, out
+
+
+@njit(cache=True, parallel=True)
+def _gather_indexed(indices, k, start, corner, skip, bound, mark, wide, sizes):
+    """`_gather_neighbours` through the corner index (faces ``f`` with ``skip[f]`` ignored)."""
+    n = sizes.shape[0]
+    threads = mark.shape[0]
+    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
+        t = numba.get_thread_id()
+        own = mark[t] if t < threads else np.full(n, -1, dtype=np.int64)  # not expected: own scratch
+        for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
+            first = pos = bound[i]
+            own[i] = i
+            for p in range(start[i], start[i + 1]):
+                f = corner[p] // k
+                if skip[f]:
+                    continue
+                for c in range(f * k, f * k + k):
+                    j = indices[c]
+                    if own[j] != i:
+                        own[j] = i
+                        wide[pos] = j
+                        pos += 1
+            _sort_run(wide, first, pos)
+            sizes[i] = pos - first
 
 
 def boundary_vertices(vertices, faces) -> np.ndarray:
