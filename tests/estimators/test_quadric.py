@@ -230,3 +230,37 @@ def test_a_singular_jet_falls_back_to_the_quadric():
     N[0] = [0, 0, 1]
     k1, k2, _, _, reduced = quadric.fit(V, P, N, rings=1, degree=4)
     assert reduced[0] and abs(k1[0] - 3) < 1e-9 and abs(k2[0] - 1) < 1e-9
+
+
+def test_same_bits_whatever_the_number_of_threads():
+    """``quadric`` and ``jet`` through `curvature` with 1 and with 2 numba threads (in
+    subprocesses) return the same bytes, on a jittered mesh large enough to run in parallel
+    (`topology.SERIAL_BELOW` vertices) in many chunks."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    script = (
+        "import hashlib, warnings\n"
+        "import numpy as np\n"
+        "import curvtensor as ct\n"
+        "from curvtensor import surfaces\n"
+        "from curvtensor.mesh.topology import SERIAL_BELOW\n"
+        "warnings.simplefilter('ignore')\n"
+        "s = surfaces.torus(200, m=400)\n"
+        "assert len(s.vertices) > SERIAL_BELOW\n"
+        "V = s.vertices + np.random.default_rng(1).normal(scale=1e-4, size=s.vertices.shape)\n"
+        "h = hashlib.sha256()\n"
+        "for method in ('quadric', 'jet'):\n"
+        "    c = ct.curvature(V, s.faces, method=method)\n"
+        "    for v in c.as_dict().values(): h.update(np.ascontiguousarray(v).tobytes())\n"
+        "print(h.hexdigest())\n"
+    )
+    src = str(Path(ct.__file__).resolve().parents[1])  # this checkout's package
+    digests = []
+    for threads in (1, 2):
+        env = {**os.environ, "NUMBA_NUM_THREADS": str(threads), "PYTHONPATH": src}
+        out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True, check=True)
+        digests.append(out.stdout.strip())
+    assert len(digests[0]) == 64 and digests[0] == digests[1]
