@@ -161,7 +161,8 @@ def _reference_fit(V, P, N, rings, degree):
     from scipy.linalg import eigh
 
     from curvtensor.estimators.kernels import tangent_bases
-    from curvtensor.mesh.adjacency import rings as ring_of, vertex_adjacency
+    from curvtensor.mesh.adjacency import rings as ring_of
+    from curvtensor.mesh.adjacency import vertex_adjacency
 
     offsets, neighbours = vertex_adjacency(P, len(V), V)
     T1, T2 = tangent_bases(N)
