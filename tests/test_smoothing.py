@@ -257,7 +257,9 @@ def test_transfer_function_on_laplacian_eigenvectors(kpb):
     for idx in (1, 2, 3, 10, len(k) // 2, len(k) - 1):
         x = X[:, idx]
         signal = np.stack([x, 2 * x, -x], axis=1)  # uniform weights do not depend on positions
-        out = smooth(signal, f, iterations=n_iter, kpb=kpb)
+        # the linear filter (an eigenvector as positions is no surface: its faces fold, which the
+        # default hold_collapsing=True would stop)
+        out = smooth(signal, f, iterations=n_iter, kpb=kpb, hold_collapsing=False)
         gain = out[:, 0] @ x / (x @ x)
         np.testing.assert_allclose(out, transfer(k[idx], lam, mu) ** n_iter * signal, rtol=0, atol=1e-12)
         assert gain == pytest.approx(transfer(k[idx], lam, mu) ** n_iter, rel=1e-10)
@@ -422,20 +424,64 @@ def test_held_pieces_follow_the_pass_band():
     np.testing.assert_array_equal(smooth(v, f, iterations=5), v)
 
 
+def _tube(m, rings, dz):
+    """An open triangulated tube of radius 1 along z: ``rings`` rings of ``m`` vertices, every
+    other ring turned by half a step, ``dz`` apart."""
+    t = 2 * np.pi / m
+    V = np.array([[np.cos((j + (i % 2) / 2) * t), np.sin((j + (i % 2) / 2) * t), i * dz]
+                  for i in range(rings) for j in range(m)])  # fmt: skip
+    F = []
+    for i in range(rings - 1):
+        for j in range(m):
+            a, b, c, d = i * m + j, i * m + (j + 1) % m, (i + 1) * m + j, (i + 1) * m + (j + 1) % m
+            F += [[a, b, c], [b, d, c]] if i % 2 == 0 else [[a, b, d], [a, d, c]]
+    return V, np.array(F)
+
+
+def test_a_tube_narrower_than_the_pass_band_is_held_not_shrunk_onto_its_axis():
+    """A tube of 4 vertices around (a one-voxel strand of marching cubes): its radial mode has
+    k ~ 0.53 > k_PB, so the plain filter shrinks it onto its axis (radius 0.13 after 20
+    iterations, 0.018 after 40); the held filter stops each vertex when its mean edge length
+    falls below HOLD_RING of its value after the first iteration (radius 0.55, then no more)."""
+    V, F = _tube(4, 40, 0.3)
+    middle = slice(15 * 4, 25 * 4)
+
+    def radius(W):
+        return np.linalg.norm(W[middle, :2] - W[middle, :2].mean(axis=0), axis=1).mean()
+
+    assert radius(smooth(V, F, 20, boundary="fixed", hold_collapsing=False)) < 0.15
+    assert radius(smooth(V, F, 40, boundary="fixed", hold_collapsing=False)) < 0.02
+    held20, held40 = smooth(V, F, 20, boundary="fixed"), smooth(V, F, 40, boundary="fixed")
+    assert radius(held20) > 0.5
+    np.testing.assert_array_equal(held40[middle], held20[middle])  # held: they move no more
+
+
+def test_noise_of_half_an_edge_is_smoothed_by_the_plain_filter():
+    """The rule that holds shrinking rings does not act on noise (its reference is the mesh
+    after the first iteration, when most of the noise is gone): bit for bit the linear filter."""
+    v, f = _noisy_sphere(level=4, sigma=0.5, seed=7)
+    np.testing.assert_array_equal(smooth(v, f, iterations=20), smooth(v, f, iterations=20, hold_collapsing=False))
+
+
 @pytest.mark.slow
-def test_t1_template_not_made_worse_by_20_iterations():
-    """Issue 13: on the iso-surface (level 0.5) of nilearn's 1 mm MNI152 T1 template, 20 λ|μ
-    iterations no longer raise the 99th percentile of taubin's max(|k1|, |k2|). Measured: 7.06/mm
-    before; after 20 iterations 6.81 (the plain filter: 9.28, its 435 single-voxel-sized pieces
-    collapsed to points). On the 2 mm template the held filter gives 10.4 against 9.92 before
-    (plain: 8.3e4): the rest is sub-pass-band anatomy of the main piece shrinking (docs/methods.md)."""
+@pytest.mark.parametrize("resolution", [1, 2])
+def test_t1_template_not_made_worse_by_20_iterations(resolution):
+    """Issue 13: on the iso-surface (level 0.5) of nilearn's MNI152 T1 template, 20 λ|μ
+    iterations with the defaults do not raise the 99th percentile of taubin's max(|k1|, |k2|).
+    Measured (before -> after 20 iterations): 1 mm 7.06 -> 6.45/mm, 2 mm 9.92 -> 9.06/mm. The
+    plain filter: 9.28 and 8.3e4, its single-voxel pieces collapsed to points; holding only
+    those pieces left the 2 mm template at 10.4 (its one-voxel tubes and sheets shrinking onto
+    their axes; docs/smoothing.md)."""
     import warnings
 
     import curvtensor as ct
     from curvtensor.io.volume import isosurface
 
     datasets = pytest.importorskip("nilearn.datasets")
-    img = datasets.load_mni152_template(resolution=1)
+    try:
+        img = datasets.load_mni152_template(resolution=resolution)
+    except Exception as exc:  # nilearn without its packaged data
+        pytest.skip(f"nilearn's MNI152 template is not available: {exc}")
     V, F = isosurface(np.asarray(img.get_fdata(), float), 0.5, affine=img.affine)
 
     def p99(W):

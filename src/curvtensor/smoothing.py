@@ -49,6 +49,7 @@ __all__ = [
     "laplacian_operator",
     "collapsing_pieces",
     "SMALL_PIECE",
+    "HOLD_RING",
     "apply",
 ]
 
@@ -365,11 +366,19 @@ def smooth(
         "curve" (default) smooths the boundary as a curve along boundary edges; "fixed" holds it;
         "free" treats boundary vertices like interior ones. Unreferenced vertices never move.
     hold_collapsing : bool
-        True (default): connected pieces with no frequency in the pass band (their lowest
-        non-zero frequency above ``k_PB``; see `collapsing_pieces`) do not move. The filter damps
-        every mode of such a piece, so it would shrink it to a point, and its curvature would
-        grow without bound: a single voxel's octahedron of marching cubes keeps 5e-5 of its size
-        after 20 iterations. False: the plain filter everywhere. No effect with ``mu=0``.
+        True (default): what the filter would shrink to a point or a line is held instead, by
+        two rules. (1) Connected pieces with no frequency in the pass band (their lowest
+        non-zero frequency above ``k_PB``; see `collapsing_pieces`) do not move: the filter damps
+        every mode of such a piece, so it would shrink it to a point and its curvature would grow
+        without bound (a single voxel's octahedron of marching cubes keeps 5e-5 of its size
+        after 20 iterations). (2) From the second iteration on, a vertex whose mean edge length
+        falls below `HOLD_RING` (0.6) of its value after the first iteration is put back where
+        it was before that iteration and does not move any more: a feature narrower than the
+        pass band (a tube or sheet one voxel thick in a marching-cubes surface) shrinking onto
+        its axis. Rule (2) makes the filter non-linear where it acts; elsewhere (and on every
+        mesh where no ring shrinks so far, e.g. noise up to half an edge length on a sphere)
+        it is the plain filter. False: the plain, linear filter everywhere.
+        No effect with ``mu=0``.
 
     Returns
     -------
@@ -393,12 +402,58 @@ def smooth(
     iterations = _iterations(iterations)
     lam, mu = taubin_parameters(lam, mu, kpb)
     op = laplacian_operator(vertices, faces, weights=weights, boundary=boundary)
-    if hold_collapsing and mu != 0:
-        held = collapsing_pieces(op, 1.0 / lam + 1.0 / mu)
-        if held.any():
-            op = sp.diags((~held).astype(np.float64)) @ op  # their rows empty: they do not move
     v = np.array(as_vertices(vertices), dtype=np.float64, copy=True)
-    return apply(op, v, iterations, lam, mu, out=v)
+    if not (hold_collapsing and mu != 0):
+        return apply(op, v, iterations, lam, mu, out=v)
+    held = collapsing_pieces(op, 1.0 / lam + 1.0 / mu)
+    if held.any():
+        op = sp.diags((~held).astype(np.float64)) @ op  # their rows empty: they do not move
+    return _apply_holding(op, v, as_polygons(faces, len(v)), iterations, lam, mu)
+
+
+#: `smooth` holds a vertex (rule 2 of ``hold_collapsing``) once its mean edge length falls below
+#: this fraction of its value after the first iteration.
+HOLD_RING = 0.6
+
+
+def _apply_holding(op: sp.csr_matrix, v: np.ndarray, polys: Polygons, iterations: int, lam: float, mu: float):
+    """`apply` with rule (2) of `smooth`'s ``hold_collapsing``, in place on ``v``.
+
+    The reference is each vertex's mean edge length after the first iteration, not before it:
+    noise makes edges long and the first iteration removes most of it (f(k) < 0.62 for k >= 1),
+    so a ring that shrinks then is noise going, while a feature below the pass band shrinks
+    slowly and steadily (a tube of 4-8 vertices around: its radial mode has k of about 0.1-0.3,
+    f(k) of 0.9-1.0 per iteration).
+    """
+    n = len(v)
+    edges = undirected_edges(polys.select(~repeats_a_vertex(polys)))
+    a, b = edges[:, 0], edges[:, 1]
+    ends = np.concatenate([a, b])
+    count = np.maximum(np.bincount(ends, minlength=n), 1)
+    # (n, e): the mean over a vertex's edges
+    averaging = sp.csr_matrix((1.0 / count[ends], (ends, np.tile(np.arange(len(a)), 2))), shape=(n, len(a)))
+
+    def mean_edge(w):
+        d = w[a] - w[b]
+        return averaging @ np.sqrt(np.einsum("ij,ij->i", d, d))
+
+    op = op.copy()
+    row_of_entry = np.repeat(np.arange(n), np.diff(op.indptr))
+    moving = np.ones(n, dtype=bool)
+    reference = None
+    for _ in range(iterations):
+        before = None if reference is None else v.copy()
+        v += lam * (op @ v)
+        v += mu * (op @ v)
+        if reference is None:
+            reference = HOLD_RING * mean_edge(v)
+            continue
+        back = (mean_edge(v) < reference) & moving
+        if back.any():  # back to where they were before this iteration, and held from now on
+            v[back] = before[back]
+            moving &= ~back
+            op.data[back[row_of_entry]] = 0.0  # their rows empty: they do not move
+    return v
 
 
 #: Pieces of at most this many vertices are checked by `collapsing_pieces` (a dense eigenvalue
