@@ -371,3 +371,51 @@ def test_weld_pitch_is_tol_times_the_largest_extent():
         V = np.vstack([corners, [[a, 0.5, 0.5], [b, 0.5, 0.5]]])
         V2, _ = weld(V, F, tol=tol)
         assert len(V2) == (6 if merged else 7), (a, b)
+
+
+# ---------------------------------------------------------------------------------------------
+# normals from the volume's smoothed gradient
+
+
+@pytest.mark.parametrize("mirror", [False, True])
+def test_gradient_normals_of_a_ball_point_out_through_an_anisotropic_rotated_affine(mirror):
+    """A signed distance to a sphere: the gradient is radial, so the normals are (x - c) / |x - c|
+    in world coordinates, through anisotropic voxels, a rotation and a mirror (A^-T maps the
+    index-space gradient; the wrong map, A, is off by tens of degrees here). Measured: at most
+    1.7 degrees (raw, sigma 0) and 3.5 degrees (sigma 1: smoothing a ball 3-5 voxels in radius)."""
+    L = _rotation(5) @ (np.diag([-1.0, 1, 1]) if mirror else np.eye(3))
+    centre = np.array([1.0, 2, 3])
+    data, A = _ball_volume(3.0, [0.6, 0.8, 1.1], L, centre, shape=(20, 16, 14))
+    V, F, N = isosurface(data, 0.0, affine=A, normals=True, sigma=0.0)
+    exact = (V - centre) / np.linalg.norm(V - centre, axis=1)[:, None]
+    np.testing.assert_allclose(np.linalg.norm(N, axis=1), 1.0, atol=1e-12)
+    assert np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", N, exact), -1, 1))).max() < 2.5
+    V1, F1, N1 = isosurface(data, 0.0, affine=A, normals=True)  # sigma 1 voxel
+    np.testing.assert_array_equal(V1, V)
+    assert np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", N1, exact), -1, 1))).max() < 5.0
+    # the same field through the function, and with the inside below the level
+    from curvtensor.io.volume import gradient_normals
+
+    np.testing.assert_allclose(gradient_normals(data, V, affine=A), N1, atol=1e-12)
+    np.testing.assert_allclose(gradient_normals(-data, V, affine=A, inside="below"), N1, atol=1e-12)
+
+
+def test_gradient_normals_of_a_mask_need_the_smoothing():
+    """On the 0/1 mask of a ball (radius 8 voxels) the raw gradient knows only the voxel faces;
+    smoothed by a Gaussian of 1-2 voxels it is close to radial. Measured: mean angle to the exact
+    normal 15.9 (raw), 3.1 (sigma 1) and 0.52 degrees (sigma 2)."""
+    data, A = _ball_volume(8.0, [1.0, 1.0, 1.0], np.eye(3), np.zeros(3), shape=(24, 24, 24))
+    mask = (data > 0).astype(float)
+    angles = []
+    for sigma in (0.0, 1.0, 2.0):
+        V, F, N = isosurface(mask, 0.5, affine=A, normals=True, sigma=sigma)
+        exact = V / np.linalg.norm(V, axis=1)[:, None]
+        angles.append(np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", N, exact), -1, 1))).mean())
+    assert angles[1] < angles[0] / 4 and angles[2] < angles[1] / 4
+
+
+def test_gradient_normals_refuse_a_bad_sigma():
+    data, A = _ball_volume(3.0, [1.0, 1.0, 1.0], np.eye(3), np.zeros(3), shape=(10, 10, 10))
+    for bad in (-1.0, float("nan"), "one"):
+        with pytest.raises(ValueError, match="sigma"):
+            isosurface(data, 0.0, affine=A, normals=True, sigma=bad)

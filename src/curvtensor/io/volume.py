@@ -38,7 +38,7 @@ from ..errors import MeshError
 from ..mesh import topology
 from ..mesh.weld import weld
 
-__all__ = ["VOLUME_FORMATS", "read_volume", "isosurface"]
+__all__ = ["VOLUME_FORMATS", "read_volume", "isosurface", "gradient_normals"]
 
 #: File name endings `read_volume` reads.
 VOLUME_FORMATS = (".nii", ".nii.gz", ".npy", ".npz", ".vti", ".vtk")
@@ -234,7 +234,9 @@ def isosurface(
     inside: str = "above",
     step_size: int = 1,
     close: bool = False,
-) -> tuple[np.ndarray, np.ndarray]:
+    normals: bool = False,
+    sigma: float = 1.0,
+):
     """The surface ``volume == level`` as a clean triangle mesh with outward normals.
 
     Parameters
@@ -257,6 +259,12 @@ def isosurface(
         Pad the volume with one layer of outside voxels first, so that an object touching the
         volume's border gets a closed surface (flat caps one voxel beyond the border, with sharp
         edges: expect high curvature along them). Default False: open there.
+    normals : bool
+        Also return the vertex normals of the volume's smoothed gradient (`gradient_normals`
+        with ``sigma``), to pass to `curvtensor.curvature` as ``normals=``. Default False.
+    sigma : float, >= 0
+        With ``normals=True``: the standard deviation, in voxels, of the Gaussian the volume is
+        smoothed with before its gradient is taken (0: the raw volume). Default 1.
 
     Returns
     -------
@@ -266,6 +274,9 @@ def isosurface(
         Counter-clockwise seen from outside; no repeated or coincident vertices, no zero-area
         faces, every vertex referenced. Where the object touches the volume's border the surface
         is open, unless ``close=True``.
+    vertex_normals : (n, 3) float64
+        Only with ``normals=True``: unit outward normals in world coordinates (see
+        `gradient_normals`); NaN where the smoothed gradient is zero.
 
     Raises
     ------
@@ -297,6 +308,7 @@ def isosurface(
         raise ValueError(f"inside must be 'above' or 'below', got {inside!r}")
     if int(step_size) != step_size or step_size < 1:
         raise ValueError(f"step_size must be an integer >= 1, got {step_size!r}")
+    sigma = _sigma(sigma)
     lo, hi = float(data.min()), float(data.max())
     if level is None:
         level = 0.5 * (lo + hi)
@@ -315,10 +327,84 @@ def isosurface(
     V, F = weld(V, F)
     F = _consistent(V, F)
     F = _orient_by_gradient(data, V, F, inside)
+    N = _gradient_normals(data, V, A, inside, sigma) if normals else None
     V = V @ A[:3, :3].T + A[:3, 3]
     if np.linalg.det(A[:3, :3]) < 0:  # a mirror reverses every face's turning sense
         F = F[:, ::-1]
-    return np.ascontiguousarray(V), np.ascontiguousarray(F, dtype=np.int64)
+    V, F = np.ascontiguousarray(V), np.ascontiguousarray(F, dtype=np.int64)
+    return (V, F, N) if normals else (V, F)
+
+
+def _sigma(sigma) -> float:
+    try:
+        sigma = float(sigma)
+    except (TypeError, ValueError):
+        raise ValueError(f"sigma must be a number of voxels >= 0, got {sigma!r}") from None
+    if not (np.isfinite(sigma) and sigma >= 0):
+        raise ValueError(f"sigma must be a number of voxels >= 0, got {sigma!r}")
+    return sigma
+
+
+def gradient_normals(volume, vertices, *, affine=None, spacing=None, inside: str = "above", sigma: float = 1.0) -> np.ndarray:
+    """Vertex normals from the gradient of the volume smoothed by a Gaussian.
+
+    The volume is smoothed by a Gaussian of standard deviation ``sigma`` voxels (scipy's
+    ``gaussian_filter``, borders by reflection), its gradient taken by central differences in
+    voxel index space (``numpy.gradient``) and interpolated trilinearly at the vertices; a
+    gradient ``g`` in index space is the world-space normal direction ``A^-T g`` (``A`` the 3x3
+    part of the affine), so anisotropic voxels and rotations are honoured. On an iso-surface of
+    a binary mask the smoothing is what gives the normals a meaning (the raw 0/1 volume's
+    gradient only knows the voxel faces); docs/methods.md measures the choice.
+
+    Parameters
+    ----------
+    volume : (I, J, K) array-like of real numbers
+    vertices : (n, 3) float
+        World coordinates, as returned by `isosurface` with the same ``affine`` / ``spacing``.
+    affine, spacing, inside
+        As for `isosurface`; ``inside`` says which way is out (down the values for "above").
+    sigma : float, >= 0
+        The Gaussian's standard deviation in voxels; 0 takes the raw volume's gradient.
+
+    Returns
+    -------
+    (n, 3) float64
+        Unit outward normals; NaN rows where the smoothed gradient is zero (far from any
+        change of value), which `curvtensor.curvature` treats as vertices without a normal.
+
+    Raises
+    ------
+    ValueError
+        Naming the argument: a volume that is not 3-D and finite, a bad affine, spacing, inside
+        or sigma; `MeshError` for vertices that are not (n, 3) finite numbers.
+    """
+    from ..mesh.polygons import as_vertices
+
+    data = np.asarray(volume, dtype=np.float64)
+    if data.ndim != 3 or not np.isfinite(data).all():
+        raise MeshError(f"volume must be a finite 3-D array, got shape {data.shape}")
+    if inside not in ("above", "below"):
+        raise ValueError(f"inside must be 'above' or 'below', got {inside!r}")
+    A = _affine(affine, spacing)
+    V = as_vertices(vertices)
+    ijk = (V - A[:3, 3]) @ np.linalg.inv(A[:3, :3]).T
+    return _gradient_normals(data, ijk, A, inside, _sigma(sigma))
+
+
+def _gradient_normals(data: np.ndarray, ijk: np.ndarray, A: np.ndarray, inside: str, sigma: float) -> np.ndarray:
+    """(n, 3) unit outward world normals at voxel-index points ``ijk`` (see `gradient_normals`)."""
+    from scipy.ndimage import gaussian_filter, map_coordinates
+
+    smooth = gaussian_filter(data, sigma) if sigma > 0 else data
+    grad = np.stack([map_coordinates(g, ijk.T, order=1, mode="nearest") for g in np.gradient(smooth)], axis=1)
+    N = grad @ np.linalg.inv(A[:3, :3])  # row vectors: (A^-T g)^T = g^T A^-1
+    if inside == "above":  # the outside is where the values fall
+        N = -N
+    length = np.linalg.norm(N, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        N = N / length[:, None]
+    N[~(length > 0)] = np.nan
+    return N
 
 
 def _affine(affine, spacing) -> np.ndarray:
