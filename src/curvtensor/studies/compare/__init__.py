@@ -21,6 +21,12 @@ excluded for every method alike: several methods are undefined there):
   and normals; peers through `curvtensor.studies.peers.estimate`, including PyMeshLab's worker process);
 * ``valid``: the fraction of the interior vertices with a finite estimate.
 
+The T1 case (full run, when nilearn and its packaged MNI152 template are installed): the
+iso-surface at level 0.5 of the 2 mm template, which has no exact curvature; every method and peer
+is scored by proxies (`t1_proxy`): the share of vertices with max(|k1|, |k2|) above 5/mm (a cortex
+at this resolution stays below about 1.5/mm) and the 99th percentile of max(|k1|, |k2|), in
+``result["t1"]`` and a table of its own (``t1_missing`` says why it is absent).
+
 Noisy meshes are those of the noise study (`curvtensor.studies.noise`, when present: its
 surfaces, sigmas and seeds): Gaussian noise of standard deviation ``sigma`` mean edge lengths on
 every coordinate, compared with the clean surface's exact values at the same vertex;
@@ -48,8 +54,11 @@ A new method of ours is one line of `OURS`; a new clean mesh is one `Case` in `c
 
 """
 
-from .cases import CONVERGENCE_KINDS, KINDS, OURS, SEED, SMOOTH_ITERATIONS, Case, clean_cases, meshes, noise_plan
-from .compute import estimate_ours, run, score
+from .cases import (
+    CONVERGENCE_KINDS, KINDS, OURS, SEED, SMOOTH_ITERATIONS, T1_ABOVE, T1_LEVEL, T1_RESOLUTIONS, Case, clean_cases,
+    meshes, noise_plan, t1_meshes,
+)  # fmt: skip
+from .compute import estimate_ours, run, run_t1, score, t1_proxy
 from .figures import plot_convergence, plot_noise
 from .recommend import convergence_orders, recommend
 from .report import report_markdown, write
@@ -57,4 +66,5 @@ from .report import report_markdown, write
 __all__ = [
     "run", "write", "recommend", "convergence_orders", "CONVERGENCE_KINDS", "report_markdown", "score", "estimate_ours", "plot_convergence", "plot_noise",
     "OURS", "KINDS", "SEED", "SMOOTH_ITERATIONS", "Case", "clean_cases", "noise_plan", "meshes",
+    "T1_RESOLUTIONS", "T1_LEVEL", "T1_ABOVE", "t1_meshes", "t1_proxy", "run_t1",
 ]  # fmt: skip

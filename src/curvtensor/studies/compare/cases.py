@@ -17,7 +17,10 @@ import numpy as np
 from ... import surfaces as S
 from ...mesh.measure import mean_edge_length
 
-__all__ = ["OURS", "SMOOTH_ITERATIONS", "SEED", "KINDS", "CONVERGENCE_KINDS", "Case", "clean_cases", "noise_plan", "meshes"]
+__all__ = [
+    "OURS", "SMOOTH_ITERATIONS", "SEED", "KINDS", "CONVERGENCE_KINDS", "Case", "clean_cases", "noise_plan", "meshes",
+    "T1_RESOLUTIONS", "T1_LEVEL", "T1_ABOVE", "t1_meshes",
+]  # fmt: skip
 
 #: Our methods in the comparison: key -> (method name, options for the module's estimate, each a
 #: value or a function ``(vertices, faces) -> value``, vertex normals). Every registered method
@@ -140,3 +143,34 @@ def meshes(quick: bool):
             yield {**base, "name": f"{s.name} noise {sigma}", "kind": "noisy", "smoothed": False}, s, V
             Vs = smooth(V, s.faces, iterations=SMOOTH_ITERATIONS)
             yield {**base, "name": f"{s.name} noise {sigma} smoothed", "kind": "smoothed", "smoothed": True}, s, Vs
+
+
+#: The T1 case: nilearn's MNI152 T1 template at these resolutions (mm), iso-surface at `T1_LEVEL`.
+#: It has no exact curvature; the proxies are the share of vertices whose max(|k1|, |k2|) is
+#: above `T1_ABOVE` (1/mm: a cortex at this resolution stays below about 1.5/mm) and the 99th
+#: percentile of max(|k1|, |k2|) (issue 13).
+T1_RESOLUTIONS = (2,)
+T1_LEVEL = 0.5
+T1_ABOVE = 5.0
+
+
+def t1_meshes():
+    """``(meshes, missing)``: ``meshes`` a list of ``(entry, vertices, faces)`` of the T1 case
+    (entry: ``name``, ``resolution_mm``, ``level``); ``missing`` None, or why there is no (or
+    only part of the) T1 case: nilearn or its packaged template not available."""
+    try:
+        from nilearn import datasets
+    except ImportError:
+        return [], "nilearn is not installed"
+    from ...io.volume import isosurface
+
+    out = []
+    for mm in T1_RESOLUTIONS:
+        try:
+            img = datasets.load_mni152_template(resolution=mm)
+        except Exception as exc:  # noqa: BLE001 - nilearn without its data: say so, run the rest
+            return out, f"nilearn's MNI152 template is not available: {type(exc).__name__}: {exc}"
+        V, F = isosurface(np.asarray(img.get_fdata(), dtype=np.float64), T1_LEVEL, affine=img.affine)
+        entry = {"name": f"MNI152 T1 {mm} mm, level {T1_LEVEL:g}", "resolution_mm": mm, "level": T1_LEVEL}
+        out.append((entry, V, F))
+    return out, None

@@ -20,7 +20,7 @@ from . import cases
 from .cases import OURS, SMOOTH_ITERATIONS
 from .recommend import recommend
 
-__all__ = ["estimate_ours", "score", "run"]
+__all__ = ["estimate_ours", "score", "t1_proxy", "run_t1", "run"]
 
 
 def estimate_ours(key: str, V, F, normals: str | None = None) -> dict:
@@ -88,6 +88,56 @@ def _score_quiet(surface, est: dict, inner: np.ndarray) -> dict:
     return out
 
 
+def t1_proxy(k1, k2, *, above: float = cases.T1_ABOVE) -> dict:
+    """The T1 case's proxies for an estimate without an exact curvature to compare with.
+
+    Parameters
+    ----------
+    k1, k2 : (n,) float
+        The estimated principal curvatures (1/mm); NaN where the method gives no estimate.
+    above : float
+        The threshold (1/mm) of ``above``.
+
+    Returns
+    -------
+    dict
+        ``above``: the share (0-1) of the vertices with an estimate whose max(|k1|, |k2|) exceeds
+        ``above``; ``p99``: the 99th percentile of max(|k1|, |k2|) over them (1/mm); ``valid``:
+        the share of the vertices with an estimate. JSON-ready (None when no vertex has one).
+    """
+    m = np.maximum(np.abs(np.asarray(k1, dtype=np.float64)), np.abs(np.asarray(k2, dtype=np.float64)))
+    ok = np.isfinite(m)
+    if not ok.any():
+        return {"above": None, "p99": None, "valid": 0.0}
+    return {"above": _f(np.mean(m[ok] > above)), "p99": _f(np.percentile(m[ok], 99)), "valid": _f(ok.mean())}
+
+
+def run_t1(meshes, peer_names=(), progress=None) -> list:
+    """Every method of `OURS` and every peer of ``peer_names`` on the T1 ``meshes`` (the list of
+    `curvtensor.studies.compare.cases.t1_meshes`), scored by `t1_proxy`; ``progress`` as for `run`.
+    Returns one dict per mesh: its entry, ``n_vertices`` and ``results`` (method -> proxies and
+    ``time_s``, ``peer`` for peers, or ``error``)."""
+    from .. import peers
+
+    out = []
+    for entry, V, F in meshes:
+        results = {}
+        for key in OURS:
+            est, dt = _timed(estimate_ours, key, V, F)
+            results[key] = {**t1_proxy(est["k1"], est["k2"]), "time_s": dt}
+        for name in peer_names:
+            try:
+                est, dt = _timed(peers.estimate, name, V, F)
+            except Exception as exc:  # noqa: BLE001 - record, do not fake
+                results[name] = {"error": f"{type(exc).__name__}: {exc}"}
+                continue
+            results[name] = {**t1_proxy(est["k1"], est["k2"]), "time_s": dt, "peer": True}
+        out.append({**entry, "n_vertices": int(len(V)), "results": results})
+        if progress:
+            progress(f"{entry['name']:40s} {len(V):6d} vertices")
+    return out
+
+
 def _timed(function, *args):
     t = time.perf_counter()
     with warnings.catch_warnings():
@@ -113,7 +163,7 @@ def _warm_up(peer_names):
             pass
 
 
-def run(*, quick: bool = False, with_peers: bool = True, progress=None) -> dict:
+def run(*, quick: bool = False, with_peers: bool = True, t1: bool | None = None, progress=None) -> dict:
     """Run the comparison; returns the JSON-ready result (see the module docstring).
 
     Parameters
@@ -122,6 +172,10 @@ def run(*, quick: bool = False, with_peers: bool = True, progress=None) -> dict:
         A handful of small meshes and one noise level (seconds; for tests).
     with_peers : bool
         Include the installed peers (`curvtensor.studies.peers.available`).
+    t1 : bool or None
+        Run the T1 case (`curvtensor.studies.compare.cases.t1_meshes`: nilearn's MNI152
+        template, when installed with its data). None (default): in the full run, not in the
+        quick one.
     progress : callable(str) or None
         Called with a line per mesh.
     """
@@ -167,7 +221,12 @@ def run(*, quick: bool = False, with_peers: bool = True, progress=None) -> dict:
         "peers_missing": [p for p in peers.PEERS if p not in peer_names],
         "smoothing_iterations": SMOOTH_ITERATIONS,
         "meshes": meshes,
-        "seconds": time.perf_counter() - t0,
     }
+    if (not quick) if t1 is None else t1:
+        t1_list, result["t1_missing"] = cases.t1_meshes()
+    else:
+        t1_list, result["t1_missing"] = [], "not in the quick run" if t1 is None else "not asked for"
+    result["t1"] = run_t1(t1_list, peer_names, progress)
+    result["seconds"] = time.perf_counter() - t0
     result["recommendation"] = recommend(result)
     return result

@@ -117,8 +117,42 @@ def report_markdown(result: dict) -> str:
                 p = "–" if r["order"] is None else f"{r['order']:+.2f}"
                 lines.append(f"| {key}{' (peer)' if key in result['peers'] else ''} | {errors} | {p} |")
             lines.append("")
+    lines += _t1_table(result)
     lines += ["![convergence](convergence.png)", "", "![noise](noise.png)", ""]
     return "\n".join(lines)
+
+
+def _t1_table(result: dict) -> list[str]:
+    """The T1 case's section: one table per template, sorted by p99 (lowest first)."""
+    from .cases import T1_ABOVE
+
+    lines = ["", "## The MNI152 T1 template (no exact curvature: proxies)", ""]
+    if not result.get("t1"):
+        return lines + [f"Not run: {result.get('t1_missing') or 'no template'}.", ""]
+    lines += [
+        f"max(|k1|, |k2|) over the vertices with an estimate; a cortex at this resolution stays below about "
+        f"1.5/mm, so vertices above {T1_ABOVE:g}/mm and a high 99th percentile are errors.",
+        "",
+    ]
+    if result.get("t1_missing"):
+        lines += [f"Part of the case is missing: {result['t1_missing']}.", ""]
+    for m in result["t1"]:
+        lines += [
+            f"**{m['name']}** ({m['n_vertices']} vertices)",
+            "",
+            f"| method | > {T1_ABOVE:g}/mm | p99 (1/mm) | with an estimate | time (ms) |",
+            "|---|---|---|---|---|",
+        ]
+        ranked = sorted(m["results"].items(), key=lambda kv: (kv[1].get("p99") is None, kv[1].get("p99") or 0))
+        for key, r in ranked:
+            name = f"{key} (peer)" if r.get("peer") else key
+            if "error" in r:
+                lines.append(f"| {name} | failed: {r['error']} ||||")
+                continue
+            above = "–" if r["above"] is None else f"{100 * r['above']:.3f} %"
+            lines.append(f"| {name} | {above} | {_e(r['p99'], '{:.3g}')} | {100 * r['valid']:.1f} % | {r['time_s'] * 1e3:.0f} |")
+        lines.append("")
+    return lines
 
 
 def write(result: dict, out_dir) -> list[Path]:
