@@ -34,7 +34,8 @@ def test_orientation_and_sign_agree_with_the_estimator(make):
 
 def test_public_names_are_re_exported():
     assert sorted(S.__all__) == sorted([
-        "Surface", "icosphere", "torus", "implicit", "ellipsoid", "cylinder", "saddle", "monkey_saddle", "plane",
+        "Surface", "icosphere", "torus", "implicit", "ellipsoid_isosurface", "ellipsoid", "cylinder", "saddle",
+        "monkey_saddle", "plane",
         "paper_f", "paper_f_gradient", "paper_f_hessian", "implicit_curvature", "tensor_from_shape_operator",
         "IMPLICIT_ROTATIONS",
     ])  # fmt: skip

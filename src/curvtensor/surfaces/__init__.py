@@ -45,7 +45,7 @@ ICCV 1995, pp. 902-907. doi:10.1109/ICCV.1995.466840
 """
 
 from .graphs import monkey_saddle, plane, saddle
-from .levelset import IMPLICIT_ROTATIONS, implicit, paper_f, paper_f_gradient, paper_f_hessian
+from .levelset import IMPLICIT_ROTATIONS, ellipsoid_isosurface, implicit, paper_f, paper_f_gradient, paper_f_hessian
 from .parametric import cylinder, ellipsoid, icosphere, torus
 from .record import Surface
 from .shape import implicit_curvature, tensor_from_shape_operator
@@ -55,6 +55,7 @@ __all__ = [
     "icosphere",
     "torus",
     "implicit",
+    "ellipsoid_isosurface",
     "ellipsoid",
     "cylinder",
     "saddle",

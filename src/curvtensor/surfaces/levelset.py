@@ -1,7 +1,8 @@
 """The paper's implicit surface (Section 6, Figure 4): the function ``f`` with its exact
 gradient and Hessian, the fixed grid rotations of surfaces B and C, the line search that puts
 points on ``f = 0``, and `implicit`, which samples ``f`` on a grid, extracts ``f = 0`` by
-scikit-image's marching cubes and moves the vertices onto it."""
+scikit-image's marching cubes and moves the vertices onto it; and `ellipsoid_isosurface`, the
+ellipsoid of issue 13 through marching cubes (its binary mask or its smooth field)."""
 
 from __future__ import annotations
 
@@ -11,7 +12,10 @@ from ..mesh import weld as _weld_module  # `implicit` has an option named weld
 from .record import Surface, from_shape_operator
 from .shape import implicit_curvature
 
-__all__ = ["paper_f", "paper_f_gradient", "paper_f_hessian", "IMPLICIT_ROTATIONS", "line_search", "implicit"]
+__all__ = [
+    "paper_f", "paper_f_gradient", "paper_f_hessian", "IMPLICIT_ROTATIONS", "line_search", "implicit",
+    "ellipsoid_isosurface",
+]  # fmt: skip
 
 
 def _bump_terms(p: np.ndarray):
@@ -288,3 +292,52 @@ def implicit(
     if np.einsum("ij,ij->", fn, N[faces].sum(axis=1)) < 0:
         faces = faces[:, ::-1].copy()
     return from_shape_operator(f"implicit {name}" + (" mask" if mask else ""), p, faces, N, K)
+
+
+def ellipsoid_isosurface(
+    n: int = 40, *, axes=(1.0, 0.7, 0.5), half_width: float = 1.2, mask: bool = True
+) -> Surface:
+    """The ellipsoid ``sum x_i^2 / a_i^2 = 1`` through marching cubes on ``n^3`` nodes over
+    ``[-half_width, half_width]^3`` (issue 13's construction: semi-axes 1, 0.7, 0.5).
+
+    Parameters
+    ----------
+    n : int, >= 3
+        Grid nodes per axis (voxel ``2 half_width / (n - 1)``).
+    axes : (3,) positive floats
+        The semi-axes ``a_i``, each below ``half_width``.
+    half_width : float
+    mask : bool
+        True (default): level 0.5 of the 0/1 volume ``sum x_i^2 / a_i^2 < 1`` (a segmentation's
+        staircase); False: level 0 of the smooth field ``1 - sum x_i^2 / a_i^2``.
+
+    Returns
+    -------
+    Surface
+        The vertices of `curvtensor.io.volume.isosurface` (closed, outward), left where marching
+        cubes puts them; the exact normals and curvature are those of the ellipsoid's closest
+        point to each vertex (``x_i = a_i^2 p_i / (a_i^2 + t)``, ``t`` by bisection).
+    """
+    from ..io.volume import isosurface
+
+    a = np.asarray(axes, dtype=np.float64)
+    if a.shape != (3,) or not (a > 0).all() or not (a < half_width).all() or int(n) != n or n < 3:
+        raise ValueError(f"need 3 positive axes below half_width and n >= 3, got axes={axes}, half_width={half_width}, n={n}")
+    t = np.linspace(-half_width, half_width, int(n))
+    h = t[1] - t[0]
+    x, y, z = np.meshgrid(t, t, t, indexing="ij")
+    g = (x / a[0]) ** 2 + (y / a[1]) ** 2 + (z / a[2]) ** 2 - 1.0
+    A = np.diag([h, h, h, 1.0])
+    A[:3, 3] = -half_width
+    V, F = isosurface((g < 0).astype(np.float64), 0.5, affine=A) if mask else isosurface(-g, 0.0, affine=A)
+    a2 = a**2
+    lo = np.full(len(V), -a2.min() * (1 - 1e-12))
+    hi = np.full(len(V), 3.0 * half_width**2)  # sum a_i^2 p_i^2 / (a_i^2 + t)^2 < 1 there
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        above = (a2 * V**2 / (a2 + mid[:, None]) ** 2).sum(axis=1) > 1.0
+        lo, hi = np.where(above, mid, lo), np.where(above, hi, mid)
+    foot = a2 * V / (a2 + 0.5 * (lo + hi)[:, None])
+    N, K = implicit_curvature(2 * foot / a2, np.broadcast_to(np.diag(2 / a2), (len(V), 3, 3)))
+    name = f"ellipsoid {'mask' if mask else 'isosurface'} {int(n)}"
+    return from_shape_operator(name, V, F, N, K)

@@ -18,7 +18,7 @@ def test_our_methods_are_registered_with_known_normals():
 @pytest.mark.parametrize("quick", [True, False])
 def test_cases_have_known_kinds_and_distinct_families(quick):
     cases = compare.clean_cases(quick)
-    assert len(cases) == (5 if quick else 31)  # the 29 clean meshes of docs/methods.md and two binary masks
+    assert len(cases) == (5 if quick else 34)  # the 29 clean meshes of docs/methods.md and five binary masks
     for case in cases:
         assert case.kind in compare.KINDS and case.kind not in ("noisy", "smoothed")
     labels = [c.label for c in cases if c.label is not None]

@@ -103,3 +103,9 @@ def test_t1_case_on_the_template():
     taubin, corrected = scored["results"]["taubin"], scored["results"]["corrected"]
     assert taubin["above"] == pytest.approx(0.0203, abs=0.001) and taubin["p99"] == pytest.approx(9.92, abs=0.05)
     assert corrected["p99"] < taubin["p99"] / 2 and corrected["above"] < taubin["above"] / 2
+
+
+def test_no_t1_flag(tmp_path):
+    assert main(["compare", "--out", str(tmp_path), "--quick", "--quiet", "--no-peers", "--no-t1"]) == 0
+    result = json.loads((tmp_path / "compare.json").read_text())
+    assert result["t1"] == [] and result["t1_missing"] == "not asked for"

@@ -53,7 +53,7 @@ KINDS = {
     "regular": "clean, regular sampling (icosphere, torus and cylinder grids, regular saddle)",
     "irregular": "clean, jittered or random sampling (jittered torus, random and jittered saddles, ellipsoid)",
     "implicit": "clean, marching cubes (the paper's implicit surfaces A, B, C)",
-    "mask": "binary mask, marching cubes at level 0.5 of the 0/1 volume (the paper's surface A)",
+    "mask": "binary mask, marching cubes at level 0.5 of the 0/1 volume (the paper's surface A; issue 13's ellipsoid)",
     "noisy": "noisy, not smoothed",
     "smoothed": "noisy, then λ|μ smoothed",
 }
@@ -109,6 +109,8 @@ def clean_cases(quick: bool) -> list[Case]:
     plan += [Case(lambda name=name: S.implicit(name), "implicit", "implicit", "marching cubes", f"implicit {name}") for name in "ABC"]
     plan += [Case(lambda n=n: S.implicit("A", n, mask=True), "implicit A mask", "mask", "marching cubes", f"implicit A mask {n}")
              for n in (51, 101)]  # fmt: skip
+    plan += [Case(lambda n=n: S.ellipsoid_isosurface(n, mask=True), "ellipsoid mask", "mask", "marching cubes")
+             for n in (40, 80, 160)]  # fmt: skip
     return plan
 
 
