@@ -129,7 +129,7 @@ def run_t1(meshes, peer_names=(), progress=None) -> list:
             try:
                 est, dt = _timed(peers.estimate, name, V, F)
             except Exception as exc:  # noqa: BLE001 - record, do not fake
-                results[name] = {"error": f"{type(exc).__name__}: {exc}"}
+                results[name] = {"error": f"{type(exc).__name__}: {exc}", "peer": True}
                 continue
             results[name] = {**t1_proxy(est["k1"], est["k2"]), "time_s": dt, "peer": True}
         out.append({**entry, "n_vertices": int(len(V)), "results": results})
