@@ -251,6 +251,12 @@ def laplacian_operator(vertices, faces, *, weights: str = "uniform", boundary: s
     ValueError
         Bad ``weights`` / ``boundary``, "cotangent" on polygons, or "fujiwara" on a zero-length edge.
     """
+    return _operator(vertices, faces, weights, boundary)[0]
+
+
+def _operator(vertices, faces, weights: str, boundary: str):
+    """`laplacian_operator` and the mesh's undirected edges ``(a, b)`` (e,) int64 it was built
+    from (faces repeating a vertex left out), for `smooth`'s holding rule."""
     weights = _choice(weights, WEIGHTS, "weights")
     boundary = _choice(boundary, BOUNDARY, "boundary")
     v = as_vertices(vertices)
@@ -316,7 +322,7 @@ def laplacian_operator(vertices, faces, *, weights: str = "uniform", boundary: s
     data = np.concatenate([data, -np.ones(len(diag))])
     op = sp.csr_matrix((data, (rows, cols)), shape=(n, n))
     op.sum_duplicates()
-    return op
+    return op, a, b
 
 
 # --------------------------------------------------------------------------------------------
@@ -401,14 +407,14 @@ def smooth(
     """
     iterations = _iterations(iterations)
     lam, mu = taubin_parameters(lam, mu, kpb)
-    op = laplacian_operator(vertices, faces, weights=weights, boundary=boundary)
+    op, a, b = _operator(vertices, faces, weights, boundary)
     v = np.array(as_vertices(vertices), dtype=np.float64, copy=True)
     if not (hold_collapsing and mu != 0):
         return apply(op, v, iterations, lam, mu, out=v)
     held = collapsing_pieces(op, 1.0 / lam + 1.0 / mu)
     if held.any():
         op = sp.diags((~held).astype(np.float64)) @ op  # their rows empty: they do not move
-    return _apply_holding(op, v, as_polygons(faces, len(v)), iterations, lam, mu)
+    return _apply_holding(op, v, a, b, iterations, lam, mu)
 
 
 #: `smooth` holds a vertex (rule 2 of ``hold_collapsing``) once its mean edge length falls below
@@ -416,8 +422,9 @@ def smooth(
 HOLD_RING = 0.6
 
 
-def _apply_holding(op: sp.csr_matrix, v: np.ndarray, polys: Polygons, iterations: int, lam: float, mu: float):
-    """`apply` with rule (2) of `smooth`'s ``hold_collapsing``, in place on ``v``.
+def _apply_holding(op: sp.csr_matrix, v: np.ndarray, a: np.ndarray, b: np.ndarray, iterations: int, lam: float, mu: float):
+    """`apply` with rule (2) of `smooth`'s ``hold_collapsing``, in place on ``v``; ``(a, b)`` the
+    mesh's undirected edges.
 
     The reference is each vertex's mean edge length after the first iteration, not before it:
     noise makes edges long and the first iteration removes most of it (f(k) < 0.62 for k >= 1),
@@ -426,16 +433,18 @@ def _apply_holding(op: sp.csr_matrix, v: np.ndarray, polys: Polygons, iterations
     f(k) of 0.9-1.0 per iteration).
     """
     n = len(v)
-    edges = undirected_edges(polys.select(~repeats_a_vertex(polys)))
-    a, b = edges[:, 0], edges[:, 1]
     ends = np.concatenate([a, b])
     count = np.maximum(np.bincount(ends, minlength=n), 1)
     # (n, e): the mean over a vertex's edges
     averaging = sp.csr_matrix((1.0 / count[ends], (ends, np.tile(np.arange(len(a)), 2))), shape=(n, len(a)))
 
     def mean_edge(w):
-        d = w[a] - w[b]
-        return averaging @ np.sqrt(np.einsum("ij,ij->i", d, d))
+        columns = np.ascontiguousarray(w.T)  # one gather per coordinate: faster than w[a] - w[b]
+        squared = np.zeros(len(a))
+        for x in columns:
+            d = x.take(a) - x.take(b)
+            squared += d * d
+        return averaging @ np.sqrt(squared)
 
     op = op.copy()
     row_of_entry = np.repeat(np.arange(n), np.diff(op.indptr))
