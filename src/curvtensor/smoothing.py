@@ -26,7 +26,8 @@ grows slowly), and above ``k_PB`` it falls below 1 (noise is damped). With ``μ 
 Laplacian smoothing, ``f(k) = 1 - λk``, which damps every non-zero frequency and so shrinks.
 
 Everything here is a pure function of arrays; the operator is a ``scipy.sparse`` CSR matrix built
-once, so an iteration costs two sparse products with an (n, 3) array: linear in the mesh size.
+once, so an iteration costs two sparse products with an (n, 3) array (and, with `smooth`'s
+``hold_collapsing``, one pass over the edges): linear in the mesh size.
 """
 
 from __future__ import annotations
