@@ -37,6 +37,8 @@ OURS = {
     "corrected": ("corrected", {}, "area"),
     # an option may be a function of the mesh: here the ball radius, 3 mean edge lengths
     "corrected(radius=3 edges)": ("corrected", {"radius": lambda V, F: 3.0 * mean_edge_length(V, F)}, "area"),
+    # the radius `isosurface --curvature` takes for a two-valued volume (a mask): 6 voxels
+    "corrected(radius=6 edges)": ("corrected", {"radius": lambda V, F: 6.0 * mean_edge_length(V, F)}, "area"),
     "quadric(rings=1)": ("quadric", {"rings": 1}, "area"),
     "quadric(rings=3)": ("quadric", {"rings": 3}, "area"),
     "quadric(rings=5)": ("quadric", {"rings": 5}, "area"),
