@@ -14,8 +14,12 @@ def test_every_method_on_every_mesh(quick):
             assert "error" in r or "principal" in r
         assert m["results"]["meyer"].get("eps_mean") is None  # no directions, no eps
         assert m["results"]["taubin"]["eps_mean"] is not None
-        # every one of our methods gives a finite error on these clean, small meshes
+        # every one of our methods gives a finite error on these clean, small meshes, except the
+        # 6-edge ball on the 9x9 torus: a ball 6 edges wide holds closed loops of its tube, whose
+        # vector areas cancel, so there is no ball normal (Reason.NO_NORMAL, by design)
         for key in result["ours"]:
+            if key == "corrected(radius=6 edges)" and m["name"] == "torus 9x9":
+                continue
             assert m["results"][key]["principal"] is not None, (m["name"], key)
 
 
