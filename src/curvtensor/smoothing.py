@@ -26,7 +26,8 @@ grows slowly), and above ``k_PB`` it falls below 1 (noise is damped). With ``μ 
 Laplacian smoothing, ``f(k) = 1 - λk``, which damps every non-zero frequency and so shrinks.
 
 Everything here is a pure function of arrays; the operator is a ``scipy.sparse`` CSR matrix built
-once, so an iteration costs two sparse products with an (n, 3) array: linear in the mesh size.
+once, so an iteration costs two sparse products with an (n, 3) array (and, with `smooth`'s
+``hold_collapsing``, one pass over the edges): linear in the mesh size.
 """
 
 from __future__ import annotations
@@ -49,6 +50,7 @@ __all__ = [
     "laplacian_operator",
     "collapsing_pieces",
     "SMALL_PIECE",
+    "HOLD_RING",
     "apply",
 ]
 
@@ -250,6 +252,12 @@ def laplacian_operator(vertices, faces, *, weights: str = "uniform", boundary: s
     ValueError
         Bad ``weights`` / ``boundary``, "cotangent" on polygons, or "fujiwara" on a zero-length edge.
     """
+    return _operator(vertices, faces, weights, boundary)[0]
+
+
+def _operator(vertices, faces, weights: str, boundary: str):
+    """`laplacian_operator` and the mesh's undirected edges ``(a, b)`` (e,) int64 it was built
+    from (faces repeating a vertex left out), for `smooth`'s holding rule."""
     weights = _choice(weights, WEIGHTS, "weights")
     boundary = _choice(boundary, BOUNDARY, "boundary")
     v = as_vertices(vertices)
@@ -315,7 +323,7 @@ def laplacian_operator(vertices, faces, *, weights: str = "uniform", boundary: s
     data = np.concatenate([data, -np.ones(len(diag))])
     op = sp.csr_matrix((data, (rows, cols)), shape=(n, n))
     op.sum_duplicates()
-    return op
+    return op, a, b
 
 
 # --------------------------------------------------------------------------------------------
@@ -365,11 +373,19 @@ def smooth(
         "curve" (default) smooths the boundary as a curve along boundary edges; "fixed" holds it;
         "free" treats boundary vertices like interior ones. Unreferenced vertices never move.
     hold_collapsing : bool
-        True (default): connected pieces with no frequency in the pass band (their lowest
-        non-zero frequency above ``k_PB``; see `collapsing_pieces`) do not move. The filter damps
-        every mode of such a piece, so it would shrink it to a point, and its curvature would
-        grow without bound: a single voxel's octahedron of marching cubes keeps 5e-5 of its size
-        after 20 iterations. False: the plain filter everywhere. No effect with ``mu=0``.
+        True (default): what the filter would shrink to a point or a line is held instead, by
+        two rules. (1) Connected pieces with no frequency in the pass band (their lowest
+        non-zero frequency above ``k_PB``; see `collapsing_pieces`) do not move: the filter damps
+        every mode of such a piece, so it would shrink it to a point and its curvature would grow
+        without bound (a single voxel's octahedron of marching cubes keeps 5e-5 of its size
+        after 20 iterations). (2) From the second iteration on, a vertex whose mean edge length
+        falls below `HOLD_RING` (0.6) of its value after the first iteration is put back where
+        it was before that iteration and does not move any more: a feature narrower than the
+        pass band (a tube or sheet one voxel thick in a marching-cubes surface) shrinking onto
+        its axis. Rule (2) makes the filter non-linear where it acts; elsewhere (and on every
+        mesh where no ring shrinks so far, e.g. noise up to half an edge length on a sphere)
+        it is the plain filter. False: the plain, linear filter everywhere.
+        No effect with ``mu=0``.
 
     Returns
     -------
@@ -392,13 +408,62 @@ def smooth(
     """
     iterations = _iterations(iterations)
     lam, mu = taubin_parameters(lam, mu, kpb)
-    op = laplacian_operator(vertices, faces, weights=weights, boundary=boundary)
-    if hold_collapsing and mu != 0:
-        held = collapsing_pieces(op, 1.0 / lam + 1.0 / mu)
-        if held.any():
-            op = sp.diags((~held).astype(np.float64)) @ op  # their rows empty: they do not move
+    op, a, b = _operator(vertices, faces, weights, boundary)
     v = np.array(as_vertices(vertices), dtype=np.float64, copy=True)
-    return apply(op, v, iterations, lam, mu, out=v)
+    if not (hold_collapsing and mu != 0):
+        return apply(op, v, iterations, lam, mu, out=v)
+    held = collapsing_pieces(op, 1.0 / lam + 1.0 / mu)
+    if held.any():
+        op = sp.diags((~held).astype(np.float64)) @ op  # their rows empty: they do not move
+    return _apply_holding(op, v, a, b, iterations, lam, mu)
+
+
+#: `smooth` holds a vertex (rule 2 of ``hold_collapsing``) once its mean edge length falls below
+#: this fraction of its value after the first iteration.
+HOLD_RING = 0.6
+
+
+def _apply_holding(op: sp.csr_matrix, v: np.ndarray, a: np.ndarray, b: np.ndarray, iterations: int, lam: float, mu: float):
+    """`apply` with rule (2) of `smooth`'s ``hold_collapsing``, in place on ``v``; ``(a, b)`` the
+    mesh's undirected edges.
+
+    The reference is each vertex's mean edge length after the first iteration, not before it:
+    noise makes edges long and the first iteration removes most of it (f(k) < 0.62 for k >= 1),
+    so a ring that shrinks then is noise going, while a feature below the pass band shrinks
+    slowly and steadily (a tube of 4-8 vertices around: its radial mode has k of about 0.1-0.3,
+    f(k) of 0.9-1.0 per iteration).
+    """
+    n = len(v)
+    ends = np.concatenate([a, b])
+    count = np.maximum(np.bincount(ends, minlength=n), 1)
+    # (n, e): the mean over a vertex's edges
+    averaging = sp.csr_matrix((1.0 / count[ends], (ends, np.tile(np.arange(len(a)), 2))), shape=(n, len(a)))
+
+    def mean_edge(w):
+        columns = np.ascontiguousarray(w.T)  # one gather per coordinate: faster than w[a] - w[b]
+        squared = np.zeros(len(a))
+        for x in columns:
+            d = x.take(a) - x.take(b)
+            squared += d * d
+        return averaging @ np.sqrt(squared)
+
+    op = op.copy()
+    row_of_entry = np.repeat(np.arange(n), np.diff(op.indptr))
+    moving = np.ones(n, dtype=bool)
+    reference = None
+    for _ in range(iterations):
+        before = None if reference is None else v.copy()
+        v += lam * (op @ v)
+        v += mu * (op @ v)
+        if reference is None:
+            reference = HOLD_RING * mean_edge(v)
+            continue
+        back = (mean_edge(v) < reference) & moving
+        if back.any():  # back to where they were before this iteration, and held from now on
+            v[back] = before[back]
+            moving &= ~back
+            op.data[back[row_of_entry]] = 0.0  # their rows empty: they do not move
+    return v
 
 
 #: Pieces of at most this many vertices are checked by `collapsing_pieces` (a dense eigenvalue
