@@ -392,3 +392,159 @@ def test_t1_template_isosurface():
     assert np.percentile(m, 99) <= 1.0
     # the invalid vertices are those of closed pieces smaller than the ball
     assert (c.reason[~c.valid] == ct.Reason.NO_NORMAL).mean() > 0.9
+
+
+# --------------------------------------------------------------------------------------------
+# the compiled passes against a straightforward implementation
+
+
+def _reference(V, F, N, radius, field, mean):
+    """The estimator written plainly: numpy measures per face, a Python walk per vertex with
+    the 16-centroid share test, numpy for the rest. Triangles only."""
+    T = np.asarray(F, dtype=np.int64)
+    n = len(V)
+    faces_of = [[] for _ in range(n)]
+    for f, t in enumerate(T):
+        for c in t:
+            faces_of[c].append(f)
+    samples = []
+    for i in range(4):
+        for j in range(4 - i):
+            for down in range(2):
+                if not (down == 1 and i + j == 3):
+                    samples.append(((i + (1.0 + down) / 3.0) / 4, (j + (1.0 + down) / 3.0) / 4))
+
+    def share(f, x):
+        a, b, q = V[T[f]] - x
+        if max(a @ a, b @ b, q @ q) <= radius**2:
+            return 1.0
+        p = [s * a + t * b + (1 - s - t) * q for s, t in samples]
+        return sum(v @ v <= radius**2 for v in p) / 16
+
+    def ball(v, values):
+        out, seen, todo, seen_f = np.zeros(values.shape[1]), {v}, [v], set()
+        while todo:
+            w = todo.pop(0)
+            for f in faces_of[w]:
+                if f in seen_f:
+                    continue
+                seen_f.add(f)
+                out += share(f, V[v]) * values[f]
+                for u in T[f]:
+                    if u not in seen:
+                        seen.add(u)
+                        if (V[u] - V[v]) @ (V[u] - V[v]) <= radius**2:
+                            todo.append(u)
+        return out
+
+    def measures(U):
+        x0, x1, x2 = (V[T[:, c]] for c in range(3))
+        u0, u1, u2 = (U[T[:, c]] for c in range(3))
+        ubar = (u0 + u1 + u2) / 3.0
+        e1, e2 = x1 - x0, x2 - x0
+        mu0 = 0.5 * np.einsum("ij,ij->i", ubar, np.cross(e1, e2))
+        w = np.cross(u2 - u1, x0) + np.cross(u0 - u2, x1) + np.cross(u1 - u0, x2)
+        mu1 = 0.5 * np.einsum("ij,ij->i", ubar, w)
+        muXY = 0.5 * (np.cross(e1, ubar)[:, :, None] * (u2 - u0)[:, None, :] - np.cross(e2, ubar)[:, :, None] * (u1 - u0)[:, None, :])
+        return np.column_stack([mu0, mu1, muXY.reshape(-1, 9)])
+
+    U = N
+    if field == "ball":
+        va = 0.5 * np.cross(V[T[:, 1]] - V[T[:, 0]], V[T[:, 2]] - V[T[:, 0]])
+        s = np.array([ball(v, va) for v in range(n)])
+        U = s / np.linalg.norm(s, axis=1)[:, None]
+    S = np.array([ball(v, measures(U)) for v in range(n)])
+    A = -S[:, 2:].reshape(-1, 3, 3) / S[:, 0, None, None]
+    A = 0.5 * (A + np.swapaxes(A, 1, 2))
+    # restricted to the tangent plane: any orthonormal basis of it
+    t1 = np.cross(U, np.where(np.abs(U[:, :1]) < 0.6, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]]))
+    t1 /= np.linalg.norm(t1, axis=1)[:, None]
+    B = np.stack([t1, np.cross(U, t1)], axis=2)  # (n, 3, 2)
+    w, vec = np.linalg.eigh(np.swapaxes(B, 1, 2) @ A @ B)
+    k1, k2 = w[:, 1], w[:, 0]
+    if mean == "mu1":
+        H = S[:, 1] / (2 * S[:, 0])
+        k1, k2 = H + 0.5 * (k1 - k2), H - 0.5 * (k1 - k2)
+    return U, k1, k2, np.einsum("nij,nj->ni", B, vec[:, :, 1])
+
+
+@pytest.mark.parametrize("field", ["ball", "vertex"])
+@pytest.mark.parametrize("mean", ["mu1", "anisotropic"])
+def test_matches_a_straightforward_implementation(field, mean):
+    """A jittered icosphere (its edge lengths and valences uneven), at the default radius and at
+    twice it: normals, k1, k2 and d1 (up to sign) as the plain implementation gives them."""
+    s = ct.surfaces.icosphere(level=2, radius=1.5)
+    rng = np.random.default_rng(4)
+    V = s.vertices + 0.02 * rng.normal(size=s.vertices.shape)
+    F = s.faces
+    N = np.nan_to_num(_quiet(V, F).normals)  # area-weighted vertex normals
+    P = as_polygons(F, len(V))
+    for radius in (default_radius(V, P), 2 * default_radius(V, P)):
+        c = _quiet(V, F, normals=N, radius=radius, field=field, mean=mean)
+        U, k1, k2, d1 = _reference(V, F, N, radius, field, mean)
+        assert c.valid.all()
+        np.testing.assert_allclose(c.normals, U, atol=1e-12)
+        np.testing.assert_allclose(c.k1, k1, atol=1e-11)
+        np.testing.assert_allclose(c.k2, k2, atol=1e-11)
+        np.testing.assert_allclose(np.abs(np.einsum("ij,ij->i", c.d1, d1)), 1.0, atol=1e-8)
+
+
+def test_kept_balls_and_thread_count_change_nothing(monkeypatch):
+    """The second pass sums the balls kept from the first or walks them again (when they do not
+    fit in the buffer), on one thread or two: the same bits."""
+    import numba
+
+    from curvtensor.estimators import corrected
+
+    V, F = ct.surfaces.torus(40).vertices, ct.surfaces.torus(40).faces
+    runs = []
+    for kept, threads in ((corrected.KEPT_PER_VERTEX, 2), (0, 2), (5, 2), (corrected.KEPT_PER_VERTEX, 1), (5, 1)):
+        monkeypatch.setattr(corrected, "KEPT_PER_VERTEX", kept)
+        before = numba.get_num_threads()
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        try:
+            runs.append(_quiet(V, F, radius=3 * default_radius(V, as_polygons(F, len(V)))))
+        finally:
+            numba.set_num_threads(before)
+    for c in runs[1:]:
+        for name in ("k1", "k2", "d1", "normals"):
+            np.testing.assert_array_equal(getattr(c, name), getattr(runs[0], name))
+
+
+def test_default_radius_weights_each_vertex_alike():
+    """On a fan of valence d the plain median edge would be half a spoke; each vertex weighing
+    alike, it is a rim edge. Where all valences are equal it is the plain median over the edges."""
+    d = 1000
+    t = 2 * np.pi * np.arange(d) / d
+    V = np.concatenate([[[0.0, 0.0, 0.5]], np.column_stack([np.cos(t), np.sin(t), np.zeros(d)])])
+    rim = np.arange(1, d + 1)
+    F = np.column_stack([np.zeros(d, dtype=np.int64), rim, np.roll(rim, -1)])
+    rim_edge = 2 * np.sin(np.pi / d)
+    np.testing.assert_allclose(default_radius(V, as_polygons(F, len(V))), DEFAULT_RADIUS_EDGES * rim_edge, rtol=1e-12)
+    for s in (ct.surfaces.torus(30, m=17), ct.surfaces.torus(12, m=40)):  # every vertex of valence 6
+        P = as_polygons(s.faces, len(s.vertices))
+        E = undirected_edges(P)
+        L = np.linalg.norm(s.vertices[E[:, 1]] - s.vertices[E[:, 0]], axis=1)
+        assert (np.bincount(E.ravel()) == 6).all()
+        assert default_radius(s.vertices, P) == DEFAULT_RADIUS_EDGES * np.median(L)
+
+
+def test_a_ball_with_no_sample_grows_to_hold_the_star():
+    """At the apex of a fan the default ball (two rim edges) holds no sample of the long faces:
+    the apex takes the smallest ball holding its faces (radius: its longest spoke), the same
+    estimate there as that radius given explicitly (with ``field="ball"`` the same normal; its
+    curvature then also depends on the rim's normals, from their own smaller balls)."""
+    d = 400
+    t = 2 * np.pi * np.arange(d) / d
+    V = np.concatenate([[[0.0, 0.0, 0.5]], np.column_stack([np.cos(t), 0.8 * np.sin(t), np.zeros(d)])])
+    rim = np.arange(1, d + 1)
+    F = np.column_stack([np.zeros(d, dtype=np.int64), rim, np.roll(rim, -1)])
+    for field in ("ball", "vertex"):
+        c = _quiet(V, F, field=field)
+        spoke = np.linalg.norm(V[1:] - V[0], axis=1).max()
+        big = _quiet(V, F, field=field, radius=spoke)
+        assert c.valid[0] and c.valid[1:].any()
+        if field == "ball":
+            np.testing.assert_array_equal(c.normals[0], big.normals[0])
+        else:
+            assert c.k1[0] == big.k1[0] and c.k2[0] == big.k2[0]

@@ -71,12 +71,13 @@ from numba import get_num_threads, njit, prange
 from ..mesh.normals import face_vector_areas
 from ..mesh.polygons import Polygons, repeats_a_vertex, undirected_edges
 from ..result import Reason
-from .kernels import tangent_bases, tensor_from_principal
+from .kernels import householder_basis, principal_from_form, tensor_from_principal, undefined
 
 __all__ = [
     "CANCEL",
     "DEFAULT_RADIUS_EDGES",
     "FIELDS",
+    "KEPT_PER_VERTEX",
     "MEANS",
     "SUBDIVISION",
     "ball_sums",
@@ -96,6 +97,9 @@ SUBDIVISION = 4
 #: With ``field="ball"``, a vertex has no normal when the vector areas of its ball sum to less
 #: than this share of their total area (a closed piece of surface smaller than the ball).
 CANCEL = 1e-6
+
+_NO_NORMAL = np.uint8(Reason.NO_NORMAL)
+_UNDEFINED = np.uint8(Reason.UNDEFINED)
 
 #: Normal fields: averaged over the ball, or the vertex normals as given.
 FIELDS = ("ball", "vertex")
@@ -164,6 +168,90 @@ def centroid_fan(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray):
     return points, point_normals, np.ascontiguousarray(np.concatenate(tris), dtype=np.int64)
 
 
+@njit(cache=True, inline="always")
+def _triangle_measures(points, normals, triangles, f):
+    """The corrected measures of triangle ``f``: ``(ok, mu0, mu1, mu2, muXY)``, ``muXY`` a tuple
+    of its 9 entries row by row; ``ok`` False (and zeros) when a corner's normal is a zero row."""
+    a, b, c = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+    x0x, x0y, x0z = points[a, 0], points[a, 1], points[a, 2]
+    x1x, x1y, x1z = points[b, 0], points[b, 1], points[b, 2]
+    x2x, x2y, x2z = points[c, 0], points[c, 1], points[c, 2]
+    u0x, u0y, u0z = normals[a, 0], normals[a, 1], normals[a, 2]
+    u1x, u1y, u1z = normals[b, 0], normals[b, 1], normals[b, 2]
+    u2x, u2y, u2z = normals[c, 0], normals[c, 1], normals[c, 2]
+    z = 0.0
+    if (
+        (u0x == 0.0 and u0y == 0.0 and u0z == 0.0)
+        or (u1x == 0.0 and u1y == 0.0 and u1z == 0.0)
+        or (u2x == 0.0 and u2y == 0.0 and u2z == 0.0)
+    ):
+        return False, z, z, z, (z, z, z, z, z, z, z, z, z)
+    ux, uy, uz = (u0x + u1x + u2x) / 3.0, (u0y + u1y + u2y) / 3.0, (u0z + u1z + u2z) / 3.0
+    e1x, e1y, e1z = x1x - x0x, x1y - x0y, x1z - x0z
+    e2x, e2y, e2z = x2x - x0x, x2y - x0y, x2z - x0z
+    # area: <ubar, e1 x e2> / 2
+    mu0 = 0.5 * (ux * (e1y * e2z - e1z * e2y) + uy * (e1z * e2x - e1x * e2z) + uz * (e1x * e2y - e1y * e2x))
+    # mean: <ubar, (u2 - u1) x x0 + (u0 - u2) x x1 + (u1 - u0) x x2> / 2
+    ax, ay, az = u2x - u1x, u2y - u1y, u2z - u1z
+    bx, by, bz = u0x - u2x, u0y - u2y, u0z - u2z
+    cx, cy, cz = u1x - u0x, u1y - u0y, u1z - u0z
+    wx = (ay * x0z - az * x0y) + (by * x1z - bz * x1y) + (cy * x2z - cz * x2y)
+    wy = (az * x0x - ax * x0z) + (bz * x1x - bx * x1z) + (cz * x2x - cx * x2z)
+    wz = (ax * x0y - ay * x0x) + (bx * x1y - by * x1x) + (cx * x2y - cy * x2x)
+    mu1 = 0.5 * (ux * wx + uy * wy + uz * wz)
+    # Gaussian: <u0, u1 x u2> / 2
+    mu2 = 0.5 * (u0x * (u1y * u2z - u1z * u2y) + u0y * (u1z * u2x - u1x * u2z) + u0z * (u1x * u2y - u1y * u2x))
+    # anisotropic: muXY[a, b] = ((e1 x ubar)_a (u2 - u0)_b - (e2 x ubar)_a (u1 - u0)_b) / 2
+    p0, p1, p2 = e1y * uz - e1z * uy, e1z * ux - e1x * uz, e1x * uy - e1y * ux
+    q0, q1, q2 = e2y * uz - e2z * uy, e2z * ux - e2x * uz, e2x * uy - e2y * ux
+    s0, s1, s2 = -bx, -by, -bz  # u2 - u0
+    t0, t1, t2 = cx, cy, cz  # u1 - u0
+    return True, mu0, mu1, mu2, (
+        0.5 * (p0 * s0 - q0 * t0), 0.5 * (p0 * s1 - q0 * t1), 0.5 * (p0 * s2 - q0 * t2),
+        0.5 * (p1 * s0 - q1 * t0), 0.5 * (p1 * s1 - q1 * t1), 0.5 * (p1 * s2 - q1 * t2),
+        0.5 * (p2 * s0 - q2 * t0), 0.5 * (p2 * s1 - q2 * t1), 0.5 * (p2 * s2 - q2 * t2),
+    )  # fmt: skip
+
+
+@njit(cache=True, parallel=True)
+def _face_measures(points, normals, triangles, mu, muXY):
+    for f in prange(triangles.shape[0]):
+        _, mu[f, 0], mu[f, 1], mu[f, 2], M = _triangle_measures(points, normals, triangles, f)
+        for q in range(9):
+            muXY[f, q // 3, q % 3] = M[q]
+
+
+@njit(cache=True, parallel=True)
+def _ball_values(points, normals, triangles, out):
+    # the 9 values the estimate sums: mu0, mu1, the symmetric part of muXY (xx, yy, zz, xy, xz,
+    # yz) and the area
+    for f in prange(triangles.shape[0]):
+        _, mu0, mu1, _, M = _triangle_measures(points, normals, triangles, f)
+        x, y, z = _vector_area(points, triangles, f)
+        out[f, 8] = np.sqrt(x * x + y * y + z * z)
+        out[f, 0], out[f, 1] = mu0, mu1
+        out[f, 2], out[f, 3], out[f, 4] = M[0], M[4], M[8]
+        out[f, 5], out[f, 6], out[f, 7] = 0.5 * (M[1] + M[3]), 0.5 * (M[2] + M[6]), 0.5 * (M[5] + M[7])
+
+
+@njit(cache=True, inline="always")
+def _vector_area(points, triangles, f):
+    # half the cross product of two sides of triangle f
+    a, b, c = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+    e1x, e1y, e1z = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1], points[b, 2] - points[a, 2]
+    e2x, e2y, e2z = points[c, 0] - points[a, 0], points[c, 1] - points[a, 1], points[c, 2] - points[a, 2]
+    return 0.5 * (e1y * e2z - e1z * e2y), 0.5 * (e1z * e2x - e1x * e2z), 0.5 * (e1x * e2y - e1y * e2x)
+
+
+@njit(cache=True, parallel=True)
+def _vector_areas(points, triangles, out):
+    # the vector area, then its length: (t, 4)
+    for f in prange(triangles.shape[0]):
+        x, y, z = _vector_area(points, triangles, f)
+        out[f, 0], out[f, 1], out[f, 2] = x, y, z
+        out[f, 3] = np.sqrt(x * x + y * y + z * z)
+
+
 def face_measures(points: np.ndarray, normals: np.ndarray, triangles: np.ndarray):
     """The corrected measures of every triangle with the linearly interpolated normal field.
 
@@ -185,22 +273,13 @@ def face_measures(points: np.ndarray, normals: np.ndarray, triangles: np.ndarray
         Anisotropic measure, ``muXY[:, a, b] = mu^{E_a, E_b}`` (length); on a smooth surface
         ``sym(muXY) / mu0 -> -(shape operator)`` in the tangent plane.
     """
-    x0, x1, x2 = (points[triangles[:, c]] for c in range(3))
-    u0, u1, u2 = (normals[triangles[:, c]] for c in range(3))
-    ubar = (u0 + u1 + u2) / 3.0
-    e1, e2 = x1 - x0, x2 - x0
-    mu0 = 0.5 * np.einsum("ij,ij->i", ubar, np.cross(e1, e2))
-    w = np.cross(u2 - u1, x0) + np.cross(u0 - u2, x1) + np.cross(u1 - u0, x2)
-    mu1 = 0.5 * np.einsum("ij,ij->i", ubar, w)
-    mu2 = 0.5 * np.einsum("ij,ij->i", u0, np.cross(u1, u2))
-    # <ubar, E_a x e> = (e x ubar)_a
-    a1, a2 = np.cross(e1, ubar), np.cross(e2, ubar)
-    muXY = 0.5 * (a1[:, :, None] * (u2 - u0)[:, None, :] - a2[:, :, None] * (u1 - u0)[:, None, :])
-    missing = ~(np.any(u0 != 0, axis=1) & np.any(u1 != 0, axis=1) & np.any(u2 != 0, axis=1))
-    if missing.any():
-        mu0[missing] = mu1[missing] = mu2[missing] = 0.0
-        muXY[missing] = 0.0
-    return mu0, mu1, mu2, muXY
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    normals = np.ascontiguousarray(normals, dtype=np.float64)
+    triangles = np.ascontiguousarray(triangles, dtype=np.int64)
+    mu = np.empty((len(triangles), 3))
+    muXY = np.empty((len(triangles), 3, 3))
+    _face_measures(points, normals, triangles, mu, muXY)
+    return mu[:, 0].copy(), mu[:, 1].copy(), mu[:, 2].copy(), muXY
 
 
 # --------------------------------------------------------------------------------------------
@@ -208,15 +287,12 @@ def face_measures(points: np.ndarray, normals: np.ndarray, triangles: np.ndarray
 
 
 @njit(cache=True, inline="always")
-def _inside_fraction(points, triangles, f, cx, cy, cz, r2, m):
-    """Share of the centroids of the m x m subdivision of triangle f inside the ball (1 when
-    its three corners are inside: the ball is convex)."""
+def _inside_count(points, triangles, f, cx, cy, cz, r2, m):
+    """How many of the centroids of the m x m subdivision of the cut triangle f lie inside the ball."""
     a, b, c = triangles[f, 0], triangles[f, 1], triangles[f, 2]
     ax, ay, az = points[a, 0] - cx, points[a, 1] - cy, points[a, 2] - cz
     bx, by, bz = points[b, 0] - cx, points[b, 1] - cy, points[b, 2] - cz
     qx, qy, qz = points[c, 0] - cx, points[c, 1] - cy, points[c, 2] - cz
-    if ax * ax + ay * ay + az * az <= r2 and bx * bx + by * by + bz * bz <= r2 and qx * qx + qy * qy + qz * qz <= r2:
-        return 1.0
     inside = 0
     for i in range(m):
         for j in range(m - i):
@@ -229,54 +305,115 @@ def _inside_fraction(points, triangles, f, cx, cy, cz, r2, m):
                 px, py, pz = s * ax + t * bx + w * qx, s * ay + t * by + w * qy, s * az + t * bz + w * qz
                 if px * px + py * py + pz * pz <= r2:
                     inside += 1
-    return inside / (m * m)
+    return inside
 
 
-@njit(cache=True)
-def _ball_range(points, triangles, offsets, faces_of, values, radius, m, lo, hi, out):
-    n = points.shape[0]
-    k = values.shape[1]
-    seen_vertex = np.full(n, -1, dtype=np.int64)
-    seen_face = np.full(triangles.shape[0], -1, dtype=np.int64)
-    queue = np.empty(n, dtype=np.int64)
-    r2 = radius * radius
-    for v in range(lo, hi):
-        cx, cy, cz = points[v, 0], points[v, 1], points[v, 2]
-        head, tail = 0, 1
-        queue[0] = v
-        seen_vertex[v] = v
-        while head < tail:
-            w = queue[head]
-            head += 1
-            for p in range(offsets[w], offsets[w + 1]):
-                f = faces_of[p]
-                if seen_face[f] == v:
-                    continue
-                seen_face[f] = v
-                share = _inside_fraction(points, triangles, f, cx, cy, cz, r2, m)
-                if share > 0.0:
-                    for q in range(k):
-                        out[v, q] += share * values[f, q]
-                for c in range(3):
-                    u = triangles[f, c]
-                    if seen_vertex[u] == v:
-                        continue
+@njit(cache=True, inline="always")
+def _walk(points, triangles, offsets, faces_of, r2, m, v, seen_vertex, inside_vertex, seen_face, queue, ent_face, ent_count):
+    """The faces of the ball of centre ``v`` with a part inside, in walk order: writes
+    ``ent_face[:k]`` and ``ent_count[:k]`` (centroids of the subdivision inside; ``m * m`` for a
+    face with its three corners inside: the ball is convex) and returns ``k``. The marks are
+    ``v`` for what this walk has seen."""
+    cx, cy, cz = points[v, 0], points[v, 1], points[v, 2]
+    full = m * m
+    head, tail, k = 0, 1, 0
+    queue[0] = v
+    seen_vertex[v] = v
+    inside_vertex[v] = v
+    while head < tail:
+        w = queue[head]
+        head += 1
+        for p in range(offsets[w], offsets[w + 1]):
+            f = faces_of[p]
+            if seen_face[f] == v:
+                continue
+            seen_face[f] = v
+            corners_inside = 0
+            for c in range(3):
+                u = triangles[f, c]
+                if seen_vertex[u] != v:
                     seen_vertex[u] = v
                     dx, dy, dz = points[u, 0] - cx, points[u, 1] - cy, points[u, 2] - cz
                     if dx * dx + dy * dy + dz * dz <= r2:
+                        inside_vertex[u] = v
                         queue[tail] = u
                         tail += 1
+                if inside_vertex[u] == v:
+                    corners_inside += 1
+            count = full if corners_inside == 3 else _inside_count(points, triangles, f, cx, cy, cz, r2, m)
+            if count > 0:
+                ent_face[k] = f
+                ent_count[k] = count
+                k += 1
+    return k
+
+
+@njit(cache=True, inline="always")
+def _add(values, ent_face, ent_count, lo, hi, full, out, row):
+    for e in range(lo, hi):
+        f = ent_face[e]
+        share = ent_count[e] / full
+        for q in range(values.shape[1]):
+            out[row, q] += share * values[f, q]
 
 
 @njit(cache=True, parallel=True)
-def _ball_sums(points, triangles, offsets, faces_of, values, radius, m, n_centres, n_chunks, out):
-    # each chunk of centres has its own marks and queue, and writes only its own rows of out
-    step = (n_centres + n_chunks - 1) // n_chunks
+def _ball_pass(points, triangles, offsets, faces_of, values, centres, r2, m, n_chunks, out, mode, start, length, buf_face, buf_count, per_centre):
+    """One pass of ball sums: row ``i`` of ``out`` over the ball of squared radius ``r2[i]``
+    around point ``centres[i]``, chunk by chunk of rows (each chunk has its own marks and
+    scratch, writes only its own rows of ``out``, ``start``, ``length`` and its own part
+    ``[lo * per_centre, hi * per_centre)`` of the buffer).
+
+    mode 0: walk every ball; 1: walk, and keep each ball's faces and counts in the buffer while
+    the chunk's part has room (``start[i] = -1`` for the balls that did not fit); 2: sum the
+    kept balls from the buffer, walk the others. The sums are the same in every mode, to the
+    bit: the kept lists are the walks' own, in their order."""
+    n = points.shape[0]
+    rows = centres.shape[0]
+    full = m * m
+    step = (rows + n_chunks - 1) // n_chunks
     for chunk in prange(n_chunks):
         lo = chunk * step
-        hi = min(n_centres, lo + step)
-        if lo < hi:
-            _ball_range(points, triangles, offsets, faces_of, values, radius, m, lo, hi, out)
+        hi = min(rows, lo + step)
+        if lo >= hi:
+            continue
+        seen_vertex = np.full(n, -1, dtype=np.int64)
+        inside_vertex = np.full(n, -1, dtype=np.int64)
+        seen_face = np.full(triangles.shape[0], -1, dtype=np.int64)
+        queue = np.empty(n, dtype=np.int64)
+        ent_face = np.empty(triangles.shape[0], dtype=np.int64)
+        ent_count = np.empty(triangles.shape[0], dtype=np.uint8)
+        pos = lo * per_centre
+        end = hi * per_centre
+        for i in range(lo, hi):
+            if mode == 2 and start[i] >= 0:
+                _add(values, buf_face, buf_count, start[i], start[i] + length[i], full, out, i)
+                continue
+            k = _walk(points, triangles, offsets, faces_of, r2[i], m, centres[i], seen_vertex, inside_vertex, seen_face, queue, ent_face, ent_count)
+            _add(values, ent_face, ent_count, 0, k, full, out, i)
+            if mode == 1:
+                if pos + k <= end:
+                    start[i], length[i] = pos, k
+                    for e in range(k):
+                        buf_face[pos + e] = ent_face[e]
+                        buf_count[pos + e] = ent_count[e]
+                    pos += k
+                else:
+                    start[i], length[i] = -1, 0
+
+
+@njit(cache=True)
+def _star_reach(points, triangles, offsets, faces_of, centres, out):
+    # the largest distance from each centre to a corner of its faces
+    for i in range(centres.shape[0]):
+        v = centres[i]
+        best = 0.0
+        for p in range(offsets[v], offsets[v + 1]):
+            for c in range(3):
+                u = triangles[faces_of[p], c]
+                dx, dy, dz = points[u, 0] - points[v, 0], points[u, 1] - points[v, 1], points[u, 2] - points[v, 2]
+                best = max(best, dx * dx + dy * dy + dz * dz)
+        out[i] = best
 
 
 def _faces_of_points(triangles: np.ndarray, n_points: int):
@@ -288,7 +425,64 @@ def _faces_of_points(triangles: np.ndarray, n_points: int):
     return offsets, np.ascontiguousarray(order // 3, dtype=np.int64)
 
 
-def ball_sums(points: np.ndarray, triangles: np.ndarray, values: np.ndarray, radius: float, *, n_centres=None, adjacency=None):
+#: With ``field="ball"`` the second pass reuses the first pass's list of (face, share) of each
+#: ball, kept in a buffer of this many entries (5 bytes each) per vertex; the balls that do not
+#: fit are walked again.
+KEPT_PER_VERTEX = 48
+
+
+class _Balls:
+    """Ball sums over the same balls, any number of times: the first call walks them and keeps
+    (within `KEPT_PER_VERTEX` entries per centre) their lists of faces and shares for the next.
+
+    With ``grow``, the first call's values must end with the faces' areas: the centres whose
+    ball holds none of it (no sample of any face inside: a ball much smaller than the faces
+    around the centre, as at the apex of a fan) take, in this call and the next, the smallest
+    ball holding all their faces (radius: the farthest corner of a face of the centre)."""
+
+    def __init__(self, points, triangles, radius, n_centres, *, keep, grow=False):
+        self.points = np.ascontiguousarray(points, dtype=np.float64)
+        self.triangles = np.ascontiguousarray(triangles, dtype=np.int64)
+        self.offsets, self.faces_of = _faces_of_points(self.triangles, len(points))
+        self.keep, self.grow = keep, grow
+        self.main = self._group(np.arange(int(n_centres), dtype=np.int64), np.full(int(n_centres), float(radius) ** 2))
+        self.grown = None
+
+    def _group(self, centres, r2):
+        per = KEPT_PER_VERTEX if self.keep else 0
+        dtype = np.int32 if len(self.triangles) < 2**31 else np.int64
+        return {
+            "centres": centres, "r2": r2, "walked": False, "start": np.full(len(centres), -1, dtype=np.int64),
+            "length": np.zeros(len(centres), dtype=np.int64), "per": per,
+            "buf_face": np.empty(len(centres) * per, dtype=dtype), "buf_count": np.empty(len(centres) * per, dtype=np.uint8),
+        }  # fmt: skip
+
+    def _sums(self, g, values):
+        out = np.zeros((len(g["centres"]), values.shape[1]))
+        if len(out) == 0:
+            return out
+        mode = 2 if g["walked"] else (1 if g["per"] else 0)
+        _ball_pass(
+            self.points, self.triangles, self.offsets, self.faces_of, values, g["centres"], g["r2"], SUBDIVISION,
+            max(1, min(get_num_threads(), len(out))), out, mode, g["start"], g["length"], g["buf_face"], g["buf_count"], g["per"],
+        )  # fmt: skip
+        g["walked"] = g["walked"] or mode == 1
+        return out
+
+    def sums(self, values):
+        values = np.ascontiguousarray(values, dtype=np.float64)
+        out = self._sums(self.main, values)
+        if self.grow and self.grown is None:
+            empty = np.flatnonzero(~(out[:, -1] > 0))
+            reach = np.empty(len(empty))
+            _star_reach(self.points, self.triangles, self.offsets, self.faces_of, empty, reach)
+            self.grown = self._group(empty[reach > 0], reach[reach > 0])
+        if self.grown is not None:
+            out[self.grown["centres"]] = self._sums(self.grown, values)
+        return out
+
+
+def ball_sums(points: np.ndarray, triangles: np.ndarray, values: np.ndarray, radius: float, *, n_centres=None):
     """Sum per-triangle values over the ball of ``radius`` around each of the first points.
 
     Parameters
@@ -301,8 +495,6 @@ def ball_sums(points: np.ndarray, triangles: np.ndarray, values: np.ndarray, rad
     radius : float > 0
     n_centres : int, optional
         Sum around points ``0 .. n_centres - 1`` (default all).
-    adjacency : (offsets, faces_of), optional
-        The point-to-triangle CSR, if already built.
 
     Returns
     -------
@@ -311,23 +503,81 @@ def ball_sums(points: np.ndarray, triangles: np.ndarray, values: np.ndarray, rad
         ball, each weighted by the share of its area inside (see the module docstring).
     """
     n = len(points) if n_centres is None else int(n_centres)
-    offsets, faces_of = _faces_of_points(triangles, len(points)) if adjacency is None else adjacency
-    values = np.ascontiguousarray(values, dtype=np.float64)
-    out = np.zeros((n, values.shape[1]))
-    chunks = max(1, min(get_num_threads(), n))
-    _ball_sums(points, triangles, offsets, faces_of, values, float(radius), SUBDIVISION, n, chunks, out)
-    return out
+    return _Balls(points, triangles, radius, n, keep=False).sums(np.ascontiguousarray(values, dtype=np.float64))
 
 
 def default_radius(vertices: np.ndarray, polygons: Polygons) -> float:
-    """`DEFAULT_RADIUS_EDGES` times the median edge length of the faces with non-zero area (faces
-    without area carry no weight anywhere, so their edges do not set the scale either). The
-    median, not the mean: one far outlier vertex must not blow the ball up to the whole mesh."""
+    """`DEFAULT_RADIUS_EDGES` times the typical edge length: the median edge length with each
+    vertex given the same weight, spread evenly over its edges (an edge ``(a, b)`` weighs
+    ``1 / deg a + 1 / deg b``), over the faces with non-zero area (faces without area carry no
+    weight anywhere, so their edges do not set the scale either).
+
+    A median, not a mean: one far outlier vertex must not blow the ball up to the whole mesh.
+    Weighted by vertex, not by edge: on a fan (a cone apex, a pole, a fan-triangulated cap of
+    valence ``d``) half the edges are the long spokes, so the plain median over the edges is
+    half a spoke, a ball over most of the fan for every vertex, and a cost quadratic in ``d``;
+    with the weights the ``d`` spokes weigh about ``d / 3`` against ``2 d / 3`` for the rim
+    edges, and the median is a rim edge. Where every vertex has the same valence (a torus or
+    plane grid, a closed quad mesh) the weights are equal and the rule is the plain median over
+    the edges; on icospheres and marching-cubes surfaces the two differ by less than 1 %
+    (docs/methods.md)."""
     weighty = np.any(face_vector_areas(vertices, polygons) != 0, axis=1)
     if not weighty.any():
         raise ValueError("radius: every face has zero area; there is no edge length to scale a default radius")
     edges = undirected_edges(polygons if weighty.all() else polygons.select(weighty))
-    return DEFAULT_RADIUS_EDGES * float(np.median(np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)))
+    lengths = np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)
+    degree = np.bincount(edges.ravel(), minlength=len(vertices)).astype(np.float64)
+    weight = 1.0 / degree[edges[:, 0]] + 1.0 / degree[edges[:, 1]]
+    order = np.argsort(lengths, kind="stable")
+    cum = np.cumsum(weight[order])
+    half = 0.5 * cum[-1]
+    k = min(int(np.searchsorted(cum, half * (1.0 - 1e-9))), len(cum) - 1)
+    median = lengths[order[k]]
+    if abs(cum[k] - half) <= 1e-9 * half and k + 1 < len(cum):
+        # the middle falls between two edges (always so for an even number of equal weights):
+        # their mean, as numpy's median does
+        median = 0.5 * (median + lengths[order[k + 1]])
+    return DEFAULT_RADIUS_EDGES * float(median)
+
+
+@njit(cache=True, parallel=True)
+def _principal(S, U, use_mu1, k1, k2, d1, d2, reason):
+    # per vertex: the shape operator -sym(muXY) / mu0 in the tangent plane of U, its eigen-pairs
+    for i in prange(S.shape[0]):
+        nx, ny, nz = U[i, 0], U[i, 1], U[i, 2]
+        m0 = S[i, 0]
+        if nx == 0.0 and ny == 0.0 and nz == 0.0:
+            reason[i] = _NO_NORMAL
+            undefined(i, k1, k2, d1, d2)
+            continue
+        if not m0 > 0.0:
+            reason[i] = _UNDEFINED
+            undefined(i, k1, k2, d1, d2)
+            continue
+        reason[i] = 0
+        t1x, t1y, t1z, t2x, t2y, t2z = householder_basis(nx, ny, nz)
+        # A = -sym(muXY) / mu0, entries xx, yy, zz, xy, xz, yz
+        axx, ayy, azz = -S[i, 2] / m0, -S[i, 3] / m0, -S[i, 4] / m0
+        axy, axz, ayz = -S[i, 5] / m0, -S[i, 6] / m0, -S[i, 7] / m0
+        # A t1, A t2
+        p0 = axx * t1x + axy * t1y + axz * t1z
+        p1 = axy * t1x + ayy * t1y + ayz * t1z
+        p2 = axz * t1x + ayz * t1y + azz * t1z
+        q0 = axx * t2x + axy * t2y + axz * t2z
+        q1 = axy * t2x + ayy * t2y + ayz * t2z
+        q2 = axz * t2x + ayz * t2y + azz * t2z
+        a = t1x * p0 + t1y * p1 + t1z * p2
+        b = t1x * q0 + t1y * q1 + t1z * q2
+        c = t2x * q0 + t2y * q1 + t2z * q2
+        K1, K2, ex, ey, ez, fx, fy, fz = principal_from_form(a, b, c, t1x, t1y, t1z, t2x, t2y, t2z, nx, ny, nz)
+        if use_mu1:
+            half = 0.5 * (a - c)
+            gap = np.sqrt(half * half + b * b)  # (lambda1 - lambda2) / 2
+            H = S[i, 1] / (2.0 * m0)
+            K1, K2 = H + gap, H - gap
+        k1[i], k2[i] = K1, K2
+        d1[i, 0], d1[i, 1], d1[i, 2] = ex, ey, ez
+        d2[i, 0], d2[i, 1], d2[i, 2] = fx, fy, fz
 
 
 def _unit_rows(a: np.ndarray) -> np.ndarray:
@@ -400,47 +650,26 @@ def estimate(
 
     n = len(vertices)
     points, point_normals, triangles = centroid_fan(vertices, polygons, normals)
-    adjacency = _faces_of_points(triangles, len(points))
+    balls = _Balls(points, triangles, radius, n, keep=field == "ball", grow=True)
     if field == "ball":
-        x0, x1, x2 = (points[triangles[:, c]] for c in range(3))
-        vector_area = 0.5 * np.cross(x1 - x0, x2 - x0)
-        area = np.linalg.norm(vector_area, axis=1)
-        summed = ball_sums(points, triangles, np.column_stack([vector_area, area]), radius, n_centres=n, adjacency=adjacency)
+        vector_area = np.empty((len(triangles), 4))
+        _vector_areas(points, triangles, vector_area)
+        summed = balls.sums(vector_area)
         # a closed piece inside the ball: its vector areas cancel (to round-off), no normal
         cancel = ~(np.linalg.norm(summed[:, :3], axis=1) > CANCEL * summed[:, 3])
         summed[cancel, :3] = 0.0
         U = _unit_rows(summed[:, :3])
         points, point_normals, triangles = centroid_fan(vertices, polygons, U)
     else:
-        U = normals
-    mu0, mu1, _, muXY = face_measures(points, point_normals, triangles)
-    values = np.concatenate([mu0[:, None], mu1[:, None], muXY.reshape(-1, 9)], axis=1)
-    S = ball_sums(points, triangles, values, radius, n_centres=n, adjacency=adjacency)
+        U = np.ascontiguousarray(normals, dtype=np.float64)
+    values = np.empty((len(triangles), 9))
+    _ball_values(points, np.ascontiguousarray(point_normals, dtype=np.float64), triangles, values)
+    S = balls.sums(values)
 
-    has_normal = np.any(U != 0, axis=1)
-    m0 = S[:, 0]
-    ok = has_normal & (m0 > 0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        H = S[:, 1] / (2.0 * m0)
-        A = -S[:, 2:].reshape(-1, 3, 3) / m0[:, None, None]
-    A = 0.5 * (A + np.swapaxes(A, 1, 2))
-    T1, T2 = tangent_bases(np.where(has_normal[:, None], U, np.array([0.0, 0.0, 1.0])))
-    a = np.einsum("ni,nij,nj->n", T1, A, T1)
-    b = np.einsum("ni,nij,nj->n", T1, A, T2)
-    c = np.einsum("ni,nij,nj->n", T2, A, T2)
-    half = 0.5 * (a - c)
-    gap = np.sqrt(half * half + b * b)  # (lambda1 - lambda2) / 2
-    middle = H if mean == "mu1" else 0.5 * (a + c)
-    k1, k2 = middle + gap, middle - gap
-    theta = 0.5 * np.arctan2(b, half)
-    d1 = np.cos(theta)[:, None] * T1 + np.sin(theta)[:, None] * T2
-    d2 = np.cross(U, d1)
-
-    reason = np.zeros(n, dtype=np.uint8)
-    reason[~ok] = Reason.UNDEFINED
-    reason[~has_normal] = Reason.NO_NORMAL
-    k1[~ok] = k2[~ok] = np.nan
-    d1[~ok] = d2[~ok] = np.nan
+    k1, k2 = np.empty(n), np.empty(n)
+    d1, d2 = np.empty((n, 3)), np.empty((n, 3))
+    reason = np.empty(n, dtype=np.uint8)
+    _principal(S, U, mean == "mu1", k1, k2, d1, d2, reason)
     return {
         "normals": U,
         "tensor": tensor_from_principal(k1, k2, d1, d2),
