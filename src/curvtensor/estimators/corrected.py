@@ -286,22 +286,66 @@ def face_measures(points: np.ndarray, normals: np.ndarray, triangles: np.ndarray
 # per vertex: sums over a ball
 
 
-@njit(cache=True, inline="always")
-def _inside_count(points, triangles, f, cx, cy, cz, r2, m):
-    """How many of the centroids of the m x m subdivision of the cut triangle f lie inside the ball."""
-    a, b, c = triangles[f, 0], triangles[f, 1], triangles[f, 2]
-    ax, ay, az = points[a, 0] - cx, points[a, 1] - cy, points[a, 2] - cz
-    bx, by, bz = points[b, 0] - cx, points[b, 1] - cy, points[b, 2] - cz
-    qx, qy, qz = points[c, 0] - cx, points[c, 1] - cy, points[c, 2] - cz
-    inside = 0
+def _subdivision_centroids(m: int) -> np.ndarray:
+    """(6, m * m) float64: rows ``s, t, w, s^2, s t, t^2`` of the centroids of the m x m subdivision
+    of a triangle, ``(s, t, w = 1 - s - t)`` their barycentric weights."""
+    rows = []
     for i in range(m):
         for j in range(m - i):
             for down in range(2):
                 if down == 1 and i + j == m - 1:
                     continue
-                s = (i + (1.0 + down) / 3.0) / m
-                t = (j + (1.0 + down) / 3.0) / m
-                w = 1.0 - s - t
+                s, t = (i + (1.0 + down) / 3.0) / m, (j + (1.0 + down) / 3.0) / m
+                rows.append((s, t, 1.0 - s - t, s * s, s * t, t * t))
+    return np.ascontiguousarray(np.array(rows).T)
+
+
+_CENTROIDS = _subdivision_centroids(SUBDIVISION)
+
+#: A centroid whose squared distance by the quadratic form is within this share of the form's
+#: scale from ``radius^2`` is decided by the distance of the point itself (round-off of either is
+#: below 1e-14 of the scale): the decisions are those of the point's distance, exactly.
+_AMBIGUOUS = 1e-10
+
+
+@njit(cache=True, inline="always")
+def _inside_count(points, triangles, f, cx, cy, cz, r2):
+    """How many of the centroids of the subdivision of the cut triangle f lie inside the ball.
+
+    The squared distance from the centre of ``s a + t b + w q`` is a quadratic form in ``(s, t)``:
+    six scalars per face, then five products per centroid. Where it is too close to ``r2`` to
+    tell (a centroid on the sphere to round-off, as happens on the quantized corners of
+    marching-cubes surfaces) the point is formed and its distance taken, as the plain test does,
+    so that the count is the plain test's."""
+    a, b, c = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+    ax, ay, az = points[a, 0] - cx, points[a, 1] - cy, points[a, 2] - cz
+    bx, by, bz = points[b, 0] - cx, points[b, 1] - cy, points[b, 2] - cz
+    qx, qy, qz = points[c, 0] - cx, points[c, 1] - cy, points[c, 2] - cz
+    gx, gy, gz = ax - qx, ay - qy, az - qz
+    hx, hy, hz = bx - qx, by - qy, bz - qz
+    k0 = qx * qx + qy * qy + qz * qz
+    ks = 2.0 * (qx * gx + qy * gy + qz * gz)
+    kt = 2.0 * (qx * hx + qy * hy + qz * hz)
+    kss = gx * gx + gy * gy + gz * gz
+    kst = 2.0 * (gx * hx + gy * hy + gz * hz)
+    ktt = hx * hx + hy * hy + hz * hz
+    tol = _AMBIGUOUS * (k0 + abs(ks) + abs(kt) + kss + abs(kst) + ktt)
+    below, above = r2 - tol, r2 + tol
+    inside = 0
+    unsure = 0
+    C = _CENTROIDS
+    for i in range(C.shape[1]):  # branch-free: vectorized
+        d = k0 + ks * C[0, i] + kt * C[1, i] + kss * C[3, i] + kst * C[4, i] + ktt * C[5, i]
+        inside += d < below
+        unsure += d <= above
+    if unsure != inside:  # some centroid within round-off of the sphere: its point's distance decides
+        inside = 0
+        for i in range(C.shape[1]):
+            d = k0 + ks * C[0, i] + kt * C[1, i] + kss * C[3, i] + kst * C[4, i] + ktt * C[5, i]
+            if d < below:
+                inside += 1
+            elif d <= above:
+                s, t, w = C[0, i], C[1, i], C[2, i]
                 px, py, pz = s * ax + t * bx + w * qx, s * ay + t * by + w * qy, s * az + t * bz + w * qz
                 if px * px + py * py + pz * pz <= r2:
                     inside += 1
@@ -340,7 +384,7 @@ def _walk(points, triangles, offsets, faces_of, r2, m, v, seen_vertex, inside_ve
                         tail += 1
                 if inside_vertex[u] == v:
                     corners_inside += 1
-            count = full if corners_inside == 3 else _inside_count(points, triangles, f, cx, cy, cz, r2, m)
+            count = full if corners_inside == 3 else _inside_count(points, triangles, f, cx, cy, cz, r2)
             if count > 0:
                 ent_face[k] = f
                 ent_count[k] = count
