@@ -548,3 +548,29 @@ def test_a_ball_with_no_sample_grows_to_hold_the_star():
             np.testing.assert_array_equal(c.normals[0], big.normals[0])
         else:
             assert c.k1[0] == big.k1[0] and c.k2[0] == big.k2[0]
+
+
+def test_default_radius_is_the_vertex_weighted_median_edge():
+    """Against the rule written with numpy (edges, weights 1 / deg a + 1 / deg b, a sort and a
+    cumulated sum), on meshes of uneven valence: an icosphere (valences 5 and 6), a
+    marching-cubes surface, a quad grid with a boundary."""
+    V, F, _ = _ellipsoid_isosurface(30, "smooth")
+    ico = ct.surfaces.icosphere(level=3)
+    n = 9
+    x, y = np.meshgrid(np.linspace(-1, 1, n), np.linspace(-1, 1.3, n), indexing="ij")
+    G = np.stack([x.ravel(), y.ravel(), 0.2 * (x**2).ravel()], 1)
+    a = (np.arange(n - 1)[:, None] * n + np.arange(n - 1)).ravel()
+    Q = [list(q) for q in np.stack([a, a + n, a + n + 1, a + 1], 1)[1:]] + [[0, n, n + 1, 1]]
+    for V_, F_ in ((V, F), (ico.vertices, ico.faces), (G, Q)):
+        P = as_polygons(F_, len(V_))
+        E = undirected_edges(P)
+        L = np.linalg.norm(V_[E[:, 1]] - V_[E[:, 0]], axis=1)
+        deg = np.bincount(E.ravel(), minlength=len(V_)).astype(float)
+        w = 1 / deg[E[:, 0]] + 1 / deg[E[:, 1]]
+        order = np.argsort(L, kind="stable")
+        cum = np.cumsum(w[order])
+        k = int(np.searchsorted(cum, 0.5 * cum[-1] * (1 - 1e-9)))
+        median = L[order[k]]
+        if abs(cum[k] - 0.5 * cum[-1]) <= 1e-9 * cum[-1]:
+            median = 0.5 * (median + L[order[k + 1]])
+        assert default_radius(V_, P) == DEFAULT_RADIUS_EDGES * median

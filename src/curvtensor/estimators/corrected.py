@@ -69,7 +69,7 @@ import numpy as np
 from numba import get_num_threads, njit, prange
 
 from ..mesh.normals import face_vector_areas
-from ..mesh.polygons import Polygons, repeats_a_vertex, undirected_edges
+from ..mesh.polygons import Polygons, repeats_a_vertex
 from ..result import Reason
 from .kernels import householder_basis, principal_from_form, tensor_from_principal, undefined
 
@@ -460,13 +460,27 @@ def _star_reach(points, triangles, offsets, faces_of, centres, out):
         out[i] = best
 
 
+@njit(cache=True)
+def _corner_csr(triangles, n_points, offsets, faces_of):
+    for f in range(triangles.shape[0]):
+        for c in range(3):
+            offsets[triangles[f, c] + 1] += 1
+    for i in range(n_points):
+        offsets[i + 1] += offsets[i]
+    fill = offsets[:-1].copy()
+    for f in range(triangles.shape[0]):  # in corner order: each point's faces ascending
+        for c in range(3):
+            u = triangles[f, c]
+            faces_of[fill[u]] = f
+            fill[u] += 1
+
+
 def _faces_of_points(triangles: np.ndarray, n_points: int):
-    """CSR ``offsets (n_points + 1,), faces_of``: the triangles of every point."""
-    corner = triangles.ravel()
-    order = np.argsort(corner, kind="stable")
+    """CSR ``offsets (n_points + 1,), faces_of``: the triangles of every point (a counting sort)."""
     offsets = np.zeros(n_points + 1, dtype=np.int64)
-    offsets[1:] = np.cumsum(np.bincount(corner, minlength=n_points))
-    return offsets, np.ascontiguousarray(order // 3, dtype=np.int64)
+    faces_of = np.empty(3 * len(triangles), dtype=np.int64)
+    _corner_csr(triangles, n_points, offsets, faces_of)
+    return offsets, faces_of
 
 
 #: With ``field="ball"`` the second pass reuses the first pass's list of (face, share) of each
@@ -550,6 +564,115 @@ def ball_sums(points: np.ndarray, triangles: np.ndarray, values: np.ndarray, rad
     return _Balls(points, triangles, radius, n, keep=False).sums(np.ascontiguousarray(values, dtype=np.float64))
 
 
+@njit(cache=True)
+def _sorted_unique(a):
+    # sorts a small slice in place (insertion sort up to 16 entries) and returns its number of
+    # distinct values, moved to its front
+    d = a.shape[0]
+    if d <= 16:
+        for j in range(1, d):
+            x = a[j]
+            k = j - 1
+            while k >= 0 and a[k] > x:
+                a[k + 1] = a[k]
+                k -= 1
+            a[k + 1] = x
+    else:
+        a.sort()
+    u = 0
+    for j in range(d):
+        if j == 0 or a[j] != a[u - 1]:
+            a[u] = a[j]
+            u += 1
+    return u
+
+
+@njit(cache=True, parallel=True)
+def _edge_ends(vertices, offsets, indices, keep, lengths, weights):
+    """Every edge of the kept faces from each of its two ends ``v``: its length and ``1 / deg v``
+    (``deg v`` the number of distinct edges at ``v``); returns the number of entries written."""
+    n = vertices.shape[0]
+    start = np.zeros(n + 1, dtype=np.int64)
+    for f in range(offsets.shape[0] - 1):
+        if keep[f]:
+            for p in range(offsets[f], offsets[f + 1]):
+                start[indices[p] + 1] += 2
+    for i in range(n):
+        start[i + 1] += start[i]
+    fill = start[:-1].copy()
+    nb = np.empty(start[n], dtype=np.int64)
+    for f in range(offsets.shape[0] - 1):
+        if keep[f]:
+            lo, hi = offsets[f], offsets[f + 1]
+            for p in range(lo, hi):
+                a, b = indices[p], indices[p + 1 if p + 1 < hi else lo]
+                nb[fill[a]] = b
+                fill[a] += 1
+                nb[fill[b]] = a
+                fill[b] += 1
+    degree = np.zeros(n, dtype=np.int64)
+    for v in prange(n):
+        degree[v] = _sorted_unique(nb[start[v]:start[v + 1]])
+    at = np.zeros(n + 1, dtype=np.int64)
+    for v in range(n):
+        at[v + 1] = at[v] + degree[v]
+    for v in prange(n):
+        for j in range(degree[v]):
+            u = nb[start[v] + j]
+            dx, dy, dz = vertices[u, 0] - vertices[v, 0], vertices[u, 1] - vertices[v, 1], vertices[u, 2] - vertices[v, 2]
+            lengths[at[v] + j] = np.sqrt(dx * dx + dy * dy + dz * dz)
+            weights[at[v] + j] = 1.0 / degree[v]
+    return at[n]
+
+
+@njit(cache=True)
+def _weighted_median(x, w):
+    """The weighted median of ``x`` (reordered in place with ``w``): the smallest value whose
+    cumulated weight (values up to it) reaches half the total, or, when that weight is half the
+    total (to 1e-9), its mean with the next larger value (numpy's median for equal weights).
+    A quickselect: three-way partitions around the median of three."""
+    total = 0.0
+    for i in range(w.shape[0]):
+        total += w[i]
+    half = 0.5 * total
+    target = half * (1.0 - 1e-9)
+    lo, hi, below = 0, x.shape[0], 0.0
+    while True:
+        a, b, c = x[lo], x[(lo + hi - 1) // 2], x[hi - 1]
+        pivot = max(min(a, b), min(max(a, b), c))
+        # [lo, lt) < pivot, [lt, i) == pivot, (gt, hi) > pivot
+        lt, i, gt = lo, lo, hi - 1
+        w_lt, w_eq = 0.0, 0.0
+        while i <= gt:
+            if x[i] < pivot:
+                x[lt], x[i] = x[i], x[lt]
+                w[lt], w[i] = w[i], w[lt]
+                w_lt += w[lt]
+                lt += 1
+                i += 1
+            elif x[i] > pivot:
+                x[gt], x[i] = x[i], x[gt]
+                w[gt], w[i] = w[i], w[gt]
+                gt -= 1
+            else:
+                w_eq += w[i]
+                i += 1
+        if below + w_lt >= target:
+            hi = lt
+        elif below + w_lt + w_eq >= target:
+            up_to = below + w_lt + w_eq
+            if abs(up_to - half) <= 1e-9 * half and gt + 1 < x.shape[0]:
+                nxt = np.inf  # the next larger value: everything above is to the right of gt
+                for j in range(gt + 1, x.shape[0]):
+                    nxt = min(nxt, x[j])
+                if nxt < np.inf:
+                    return 0.5 * (pivot + nxt)
+            return pivot
+        else:
+            below += w_lt + w_eq
+            lo = gt + 1
+
+
 def default_radius(vertices: np.ndarray, polygons: Polygons) -> float:
     """`DEFAULT_RADIUS_EDGES` times the typical edge length: the median edge length with each
     vertex given the same weight, spread evenly over its edges (an edge ``(a, b)`` weighs
@@ -562,26 +685,18 @@ def default_radius(vertices: np.ndarray, polygons: Polygons) -> float:
     half a spoke, a ball over most of the fan for every vertex, and a cost quadratic in ``d``;
     with the weights the ``d`` spokes weigh about ``d / 3`` against ``2 d / 3`` for the rim
     edges, and the median is a rim edge. Where every vertex has the same valence (a torus or
-    plane grid, a closed quad mesh) the weights are equal and the rule is the plain median over
-    the edges; on icospheres and marching-cubes surfaces the two differ by less than 1 %
-    (docs/methods.md)."""
+    plane grid) the weights are equal and the rule is the plain median over the edges; on
+    marching-cubes surfaces the two differ by less than 1 %, on scanned meshes by 1-3 %, on a
+    level-3 icosphere by 4 % (its median falls between two classes of edge lengths; see
+    docs/methods.md). Linear time: a counting sort of the edges by vertex and a quickselect."""
     weighty = np.any(face_vector_areas(vertices, polygons) != 0, axis=1)
     if not weighty.any():
         raise ValueError("radius: every face has zero area; there is no edge length to scale a default radius")
-    edges = undirected_edges(polygons if weighty.all() else polygons.select(weighty))
-    lengths = np.linalg.norm(vertices[edges[:, 1]] - vertices[edges[:, 0]], axis=1)
-    degree = np.bincount(edges.ravel(), minlength=len(vertices)).astype(np.float64)
-    weight = 1.0 / degree[edges[:, 0]] + 1.0 / degree[edges[:, 1]]
-    order = np.argsort(lengths, kind="stable")
-    cum = np.cumsum(weight[order])
-    half = 0.5 * cum[-1]
-    k = min(int(np.searchsorted(cum, half * (1.0 - 1e-9))), len(cum) - 1)
-    median = lengths[order[k]]
-    if abs(cum[k] - half) <= 1e-9 * half and k + 1 < len(cum):
-        # the middle falls between two edges (always so for an even number of equal weights):
-        # their mean, as numpy's median does
-        median = 0.5 * (median + lengths[order[k + 1]])
-    return DEFAULT_RADIUS_EDGES * float(median)
+    keep = weighty & ~repeats_a_vertex(polygons)
+    lengths = np.empty(2 * len(polygons.indices))
+    weights = np.empty(2 * len(polygons.indices))
+    k = _edge_ends(np.ascontiguousarray(vertices, dtype=np.float64), polygons.offsets, polygons.indices, keep, lengths, weights)
+    return DEFAULT_RADIUS_EDGES * float(_weighted_median(lengths[:k], weights[:k]))
 
 
 @njit(cache=True, parallel=True)
