@@ -529,25 +529,23 @@ def test_default_radius_weights_each_vertex_alike():
         assert default_radius(s.vertices, P) == DEFAULT_RADIUS_EDGES * np.median(L)
 
 
-def test_a_ball_with_no_sample_grows_to_hold_the_star():
-    """At the apex of a fan the default ball (two rim edges) holds no sample of the long faces:
-    the apex takes the smallest ball holding its faces (radius: its longest spoke), the same
-    estimate there as that radius given explicitly (with ``field="ball"`` the same normal; its
-    curvature then also depends on the rim's normals, from their own smaller balls)."""
+def test_a_ball_holding_no_centroid_takes_the_barycentric_cell():
+    """On a fan of long thin faces the default ball (two rim edges) holds no centroid of the
+    subdivision of any face, at the apex and on the rim: those vertices take a third of each of
+    their faces, H = sum mu1 / (2 sum mu0) over their faces (with the normals given)."""
     d = 400
     t = 2 * np.pi * np.arange(d) / d
     V = np.concatenate([[[0.0, 0.0, 0.5]], np.column_stack([np.cos(t), 0.8 * np.sin(t), np.zeros(d)])])
     rim = np.arange(1, d + 1)
     F = np.column_stack([np.zeros(d, dtype=np.int64), rim, np.roll(rim, -1)])
-    for field in ("ball", "vertex"):
-        c = _quiet(V, F, field=field)
-        spoke = np.linalg.norm(V[1:] - V[0], axis=1).max()
-        big = _quiet(V, F, field=field, radius=spoke)
-        assert c.valid[0] and c.valid[1:].any()
-        if field == "ball":
-            np.testing.assert_array_equal(c.normals[0], big.normals[0])
-        else:
-            assert c.k1[0] == big.k1[0] and c.k2[0] == big.k2[0]
+    N = np.nan_to_num(_quiet(V, F).normals)
+    c = _quiet(V, F, normals=N, field="vertex", mean="mu1")
+    assert c.valid.all()
+    mu0, mu1, _, _ = face_measures(V, N, F)
+    for v in (0, 1, 17, d):
+        star = (F == v).any(axis=1)
+        np.testing.assert_allclose(0.5 * (c.k1[v] + c.k2[v]), mu1[star].sum() / (2 * mu0[star].sum()), rtol=1e-12)
+    assert _quiet(V, F).valid.all()  # field="ball": the normal of the cell
 
 
 def test_default_radius_is_the_vertex_weighted_median_edge():

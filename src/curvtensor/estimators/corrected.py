@@ -446,18 +446,14 @@ def _ball_pass(points, triangles, offsets, faces_of, values, centres, r2, m, n_c
                     start[i], length[i] = -1, 0
 
 
-@njit(cache=True)
-def _star_reach(points, triangles, offsets, faces_of, centres, out):
-    # the largest distance from each centre to a corner of its faces
-    for i in range(centres.shape[0]):
+@njit(cache=True, parallel=True)
+def _star_sums(values, offsets, faces_of, centres, out):
+    # row i: a third of the values of every face of point centres[i] (its barycentric cell)
+    for i in prange(centres.shape[0]):
         v = centres[i]
-        best = 0.0
         for p in range(offsets[v], offsets[v + 1]):
-            for c in range(3):
-                u = triangles[faces_of[p], c]
-                dx, dy, dz = points[u, 0] - points[v, 0], points[u, 1] - points[v, 1], points[u, 2] - points[v, 2]
-                best = max(best, dx * dx + dy * dy + dz * dz)
-        out[i] = best
+            for q in range(values.shape[1]):
+                out[i, q] += values[faces_of[p], q] / 3.0
 
 
 @njit(cache=True)
@@ -493,18 +489,19 @@ class _Balls:
     """Ball sums over the same balls, any number of times: the first call walks them and keeps
     (within `KEPT_PER_VERTEX` entries per centre) their lists of faces and shares for the next.
 
-    With ``grow``, the first call's values must end with the faces' areas: the centres whose
-    ball holds none of it (no sample of any face inside: a ball much smaller than the faces
-    around the centre, as at the apex of a fan) take, in this call and the next, the smallest
-    ball holding all their faces (radius: the farthest corner of a face of the centre)."""
+    With ``star``, the first call's values must end with the faces' areas: the centres whose
+    ball holds none of it (no centroid of the subdivision of any face inside: a ball small
+    against the faces around the centre, as on the rim of a fan of long thin faces and at its
+    apex) take, in this call and the next, a third of each of their faces (their barycentric
+    cell) instead; linear, where a ball grown to hold a centroid would cover most of such a fan."""
 
-    def __init__(self, points, triangles, radius, n_centres, *, keep, grow=False):
+    def __init__(self, points, triangles, radius, n_centres, *, keep, star=False):
         self.points = np.ascontiguousarray(points, dtype=np.float64)
         self.triangles = np.ascontiguousarray(triangles, dtype=np.int64)
         self.offsets, self.faces_of = _faces_of_points(self.triangles, len(points))
-        self.keep, self.grow = keep, grow
+        self.keep, self.star = keep, star
         self.main = self._group(np.arange(int(n_centres), dtype=np.int64), np.full(int(n_centres), float(radius) ** 2))
-        self.grown = None
+        self.empty = None
 
     def _group(self, centres, r2):
         per = KEPT_PER_VERTEX if self.keep else 0
@@ -530,13 +527,12 @@ class _Balls:
     def sums(self, values):
         values = np.ascontiguousarray(values, dtype=np.float64)
         out = self._sums(self.main, values)
-        if self.grow and self.grown is None:
-            empty = np.flatnonzero(~(out[:, -1] > 0))
-            reach = np.empty(len(empty))
-            _star_reach(self.points, self.triangles, self.offsets, self.faces_of, empty, reach)
-            self.grown = self._group(empty[reach > 0], reach[reach > 0])
-        if self.grown is not None:
-            out[self.grown["centres"]] = self._sums(self.grown, values)
+        if self.star and self.empty is None:
+            self.empty = np.flatnonzero(~(out[:, -1] > 0))
+        if self.empty is not None and len(self.empty):
+            cell = np.zeros((len(self.empty), values.shape[1]))
+            _star_sums(values, self.offsets, self.faces_of, self.empty, cell)
+            out[self.empty] = cell
         return out
 
 
@@ -566,8 +562,9 @@ def ball_sums(points: np.ndarray, triangles: np.ndarray, values: np.ndarray, rad
 
 @njit(cache=True)
 def _sorted_unique(a):
-    # sorts a small slice in place (insertion sort up to 16 entries) and returns its number of
-    # distinct values, moved to its front
+    # sorts a slice in place (insertion sort up to 16 entries, else a merge sort: numba's
+    # quicksort is quadratic on the nearly sorted, repetitive neighbour lists of a fan's apex)
+    # and returns its number of distinct values, moved to its front
     d = a.shape[0]
     if d <= 16:
         for j in range(1, d):
@@ -578,7 +575,7 @@ def _sorted_unique(a):
                 k -= 1
             a[k + 1] = x
     else:
-        a.sort()
+        a[:] = a[np.argsort(a, kind="mergesort")]
     u = 0
     for j in range(d):
         if j == 0 or a[j] != a[u - 1]:
@@ -630,15 +627,24 @@ def _weighted_median(x, w):
     """The weighted median of ``x`` (reordered in place with ``w``): the smallest value whose
     cumulated weight (values up to it) reaches half the total, or, when that weight is half the
     total (to 1e-9), its mean with the next larger value (numpy's median for equal weights).
-    A quickselect: three-way partitions around the median of three."""
+    A quickselect: three-way partitions around the median of three entries picked by a
+    fixed pseudo-random sequence (expected linear time whatever the order; the same picks on
+    every run)."""
     total = 0.0
     for i in range(w.shape[0]):
         total += w[i]
     half = 0.5 * total
     target = half * (1.0 - 1e-9)
     lo, hi, below = 0, x.shape[0], 0.0
+    state = np.uint64(0x9E3779B97F4A7C15)
     while True:
-        a, b, c = x[lo], x[(lo + hi - 1) // 2], x[hi - 1]
+        picks = np.empty(3, dtype=np.int64)
+        for j in range(3):  # xorshift64
+            state ^= state << np.uint64(13)
+            state ^= state >> np.uint64(7)
+            state ^= state << np.uint64(17)
+            picks[j] = lo + np.int64(state % np.uint64(hi - lo))
+        a, b, c = x[picks[0]], x[picks[1]], x[picks[2]]
         pivot = max(min(a, b), min(max(a, b), c))
         # [lo, lt) < pivot, [lt, i) == pivot, (gt, hi) > pivot
         lt, i, gt = lo, lo, hi - 1
@@ -809,7 +815,7 @@ def estimate(
 
     n = len(vertices)
     points, point_normals, triangles = centroid_fan(vertices, polygons, normals)
-    balls = _Balls(points, triangles, radius, n, keep=field == "ball", grow=True)
+    balls = _Balls(points, triangles, radius, n, keep=field == "ball", star=True)
     if field == "ball":
         vector_area = np.empty((len(triangles), 4))
         _vector_areas(points, triangles, vector_area)
