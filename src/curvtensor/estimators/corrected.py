@@ -70,6 +70,7 @@ from numba import get_num_threads, njit, prange
 
 from ..mesh.normals import face_vector_areas
 from ..mesh.polygons import Polygons, repeats_a_vertex
+from ..mesh.topology import parallel_chunks
 from ..result import Reason
 from .kernels import householder_basis, principal_from_form, tensor_from_principal, undefined
 
@@ -402,33 +403,33 @@ def _add(values, ent_face, ent_count, lo, hi, full, out, row):
 
 
 @njit(cache=True, parallel=True)
-def _ball_pass(points, triangles, offsets, faces_of, values, centres, r2, m, n_chunks, out, mode, start, length, buf_face, buf_count, per_centre):
+def _ball_pass(points, triangles, offsets, faces_of, values, centres, r2, m, rows_per_chunk, out, mode, start, length, buf_face, buf_count, per_centre):
     """One pass of ball sums: row ``i`` of ``out`` over the ball of squared radius ``r2[i]``
-    around point ``centres[i]``, chunk by chunk of rows (each chunk has its own marks and
-    scratch, writes only its own rows of ``out``, ``start``, ``length`` and its own part
+    around point ``centres[i]``, by chunks of ``rows_per_chunk`` rows handed to whichever thread
+    is free (each chunk has its own marks and scratch, stamped with the centre so that they need
+    no reset, and writes only its own rows of ``out``, ``start``, ``length`` and its own part
     ``[lo * per_centre, hi * per_centre)`` of the buffer).
 
     mode 0: walk every ball; 1: walk, and keep each ball's faces and counts in the buffer while
     the chunk's part has room (``start[i] = -1`` for the balls that did not fit); 2: sum the
-    kept balls from the buffer, walk the others. The sums are the same in every mode, to the
-    bit: the kept lists are the walks' own, in their order."""
+    kept balls from the buffer, walk the others. The sums are the same in every mode and on any
+    thread, to the bit: the kept lists are the walks' own, in their order."""
     n = points.shape[0]
+    t = triangles.shape[0]
     rows = centres.shape[0]
     full = m * m
-    step = (rows + n_chunks - 1) // n_chunks
+    n_chunks = (rows + rows_per_chunk - 1) // rows_per_chunk
     for chunk in prange(n_chunks):
-        lo = chunk * step
-        hi = min(rows, lo + step)
-        if lo >= hi:
-            continue
-        seen_vertex = np.full(n, -1, dtype=np.int64)
-        inside_vertex = np.full(n, -1, dtype=np.int64)
-        seen_face = np.full(triangles.shape[0], -1, dtype=np.int64)
-        queue = np.empty(n, dtype=np.int64)
-        ent_face = np.empty(triangles.shape[0], dtype=np.int64)
-        ent_count = np.empty(triangles.shape[0], dtype=np.uint8)
+        lo = chunk * rows_per_chunk
+        hi = min(rows, lo + rows_per_chunk)
         pos = lo * per_centre
         end = hi * per_centre
+        seen_vertex = np.full(n, -1, dtype=np.int64)
+        inside_vertex = np.full(n, -1, dtype=np.int64)
+        seen_face = np.full(t, -1, dtype=np.int64)
+        queue = np.empty(n, dtype=np.int64)
+        ent_face = np.empty(t, dtype=np.int64)
+        ent_count = np.empty(t, dtype=np.uint8)
         for i in range(lo, hi):
             if mode == 2 and start[i] >= 0:
                 _add(values, buf_face, buf_count, start[i], start[i] + length[i], full, out, i)
@@ -485,6 +486,14 @@ def _faces_of_points(triangles: np.ndarray, n_points: int):
 KEPT_PER_VERTEX = 48
 
 
+#: Chunks of centres per thread in the ball passes (a thread takes the next chunk when it is
+#: done, so a thread slowed by other work takes fewer; each chunk has marks as large as the mesh).
+_CHUNKS_PER_THREAD = 4
+
+#: Faces or vertices per chunk of the per-face and per-vertex kernels.
+_ROWS_PER_CHUNK = 1 << 12
+
+
 class _Balls:
     """Ball sums over the same balls, any number of times: the first call walks them and keeps
     (within `KEPT_PER_VERTEX` entries per centre) their lists of faces and shares for the next.
@@ -517,10 +526,11 @@ class _Balls:
         if len(out) == 0:
             return out
         mode = 2 if g["walked"] else (1 if g["per"] else 0)
-        _ball_pass(
-            self.points, self.triangles, self.offsets, self.faces_of, values, g["centres"], g["r2"], SUBDIVISION,
-            max(1, min(get_num_threads(), len(out))), out, mode, g["start"], g["length"], g["buf_face"], g["buf_count"], g["per"],
-        )  # fmt: skip
+        with parallel_chunks(1, len(out)):  # chunks of centres, one at a time
+            _ball_pass(
+                self.points, self.triangles, self.offsets, self.faces_of, values, g["centres"], g["r2"], SUBDIVISION,
+                -(-len(out) // (_CHUNKS_PER_THREAD * get_num_threads())), out, mode, g["start"], g["length"], g["buf_face"], g["buf_count"], g["per"],
+            )  # fmt: skip
         g["walked"] = g["walked"] or mode == 1
         return out
 
@@ -814,27 +824,29 @@ def estimate(
         raise ValueError(f"radius must be a finite positive number, got {radius!r}")
 
     n = len(vertices)
-    points, point_normals, triangles = centroid_fan(vertices, polygons, normals)
-    balls = _Balls(points, triangles, radius, n, keep=field == "ball", star=True)
-    if field == "ball":
-        vector_area = np.empty((len(triangles), 4))
-        _vector_areas(points, triangles, vector_area)
-        summed = balls.sums(vector_area)
-        # a closed piece inside the ball: its vector areas cancel (to round-off), no normal
-        cancel = ~(np.linalg.norm(summed[:, :3], axis=1) > CANCEL * summed[:, 3])
-        summed[cancel, :3] = 0.0
-        U = _unit_rows(summed[:, :3])
-        points, point_normals, triangles = centroid_fan(vertices, polygons, U)
-    else:
-        U = np.ascontiguousarray(normals, dtype=np.float64)
-    values = np.empty((len(triangles), 9))
-    _ball_values(points, np.ascontiguousarray(point_normals, dtype=np.float64), triangles, values)
-    S = balls.sums(values)
+    with parallel_chunks(_ROWS_PER_CHUNK, n):  # per-face and per-vertex kernels: chunks to whichever thread is free
+        points, point_normals, triangles = centroid_fan(vertices, polygons, normals)
+        balls = _Balls(points, triangles, radius, n, keep=field == "ball", star=True)
+        if field == "ball":
+            vector_area = np.empty((len(triangles), 4))
+            _vector_areas(points, triangles, vector_area)
+            summed = balls.sums(vector_area)
+            # a closed piece inside the ball: its vector areas cancel (to round-off), no normal
+            cancel = ~(np.linalg.norm(summed[:, :3], axis=1) > CANCEL * summed[:, 3])
+            summed[cancel, :3] = 0.0
+            U = _unit_rows(summed[:, :3])
+            points, point_normals, triangles = centroid_fan(vertices, polygons, U)
+        else:
+            U = np.ascontiguousarray(normals, dtype=np.float64)
+        values = np.empty((len(triangles), 9))
+        _ball_values(points, np.ascontiguousarray(point_normals, dtype=np.float64), triangles, values)
+        S = balls.sums(values)
 
-    k1, k2 = np.empty(n), np.empty(n)
-    d1, d2 = np.empty((n, 3)), np.empty((n, 3))
-    reason = np.empty(n, dtype=np.uint8)
-    _principal(S, U, mean == "mu1", k1, k2, d1, d2, reason)
+        k1, k2 = np.empty(n), np.empty(n)
+        d1, d2 = np.empty((n, 3)), np.empty((n, 3))
+        reason = np.empty(n, dtype=np.uint8)
+        _principal(S, U, mean == "mu1", k1, k2, d1, d2, reason)
+
     return {
         "normals": U,
         "tensor": tensor_from_principal(k1, k2, d1, d2),
