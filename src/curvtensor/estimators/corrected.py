@@ -27,7 +27,10 @@ the walk starts at the vertex and goes from face to face through the vertices in
 inside it is not counted); a face with all three corners inside counts fully, a face cut by the
 sphere counts with the fraction of its area inside, estimated from the 16 centroids of its 4x4
 subdivision (the measure is assumed spread evenly over the face: an approximation of the
-paper's ``mu(B ∩ t)``, exact for the area of a flat triangle to within 1/16). Then
+paper's ``mu(B ∩ t)``, exact for the area of a flat triangle to within 1/16). A vertex whose
+ball holds no such centroid of any face (a ball small against the faces around it: the rim and
+apex of a fan of long thin faces) takes a third of each of its faces instead, its barycentric
+cell. Then
 
 * ``H = mu1 / (2 mu0)`` (the paper's mean curvature; its Gaussian curvature ``mu2 / mu0`` is not
   returned: the result's ``gaussian`` is ``k1 k2`` as for every method);
@@ -52,14 +55,32 @@ surfaces of binary masks this is what makes the method converge, and it was the 
 smooth fields too (docs/methods.md); it does not use the normals passed in.
 
 Radius. ``radius`` is in the units of the vertex coordinates; by default
-`DEFAULT_RADIUS_EDGES` (2) times the median edge length. A larger ball averages more noise and more
-variation of the curvature (the gap ``k1 - k2`` shrinks when the ball is not small against the
-radii of curvature). Measured (docs/methods.md): on marching-cubes surfaces of smooth fields 2
-voxels (about 2 mean edge lengths) were best, of binary masks 4 to 8 voxels, with which the error
-falls at every doubling of the resolution; on clean, coarse analytic meshes one or two edges.
+`DEFAULT_RADIUS_EDGES` (2) times the median edge length with each vertex weighing alike
+(`default_radius`: on a fan the plain median over the edges is half a spoke). A larger ball
+averages more noise and more variation of the curvature (the gap ``k1 - k2`` shrinks when the
+ball is not small against the radii of curvature). Measured (docs/methods.md): on
+marching-cubes surfaces of smooth fields 2 voxels (about 2 mean edge lengths) were best, of
+binary masks 4 to 8 voxels, with which the error falls at every doubling of the resolution; on
+clean, coarse analytic meshes one or two edges.
 
-Cost: one walk per vertex over the faces of its ball, so linear in the mesh size for a radius
-fixed in edge lengths (quadratic in the radius in edges); two walks with ``field="ball"``.
+Cost. One walk per vertex over the faces of its ball (a ball of ``r`` edges holds about
+``2 pi r^2`` faces, about ``4 pi r`` of them cut by the sphere and tested at their 16 centroids):
+linear in the mesh size for a radius fixed in edge lengths, quadratic in that radius. With
+``field="ball"`` the first pass keeps each ball's list of faces and shares (5 bytes an entry,
+at most `KEPT_PER_VERTEX` = 48 a vertex on average: 240 bytes a vertex, enough for the default
+radius on regular meshes; 43 entries a vertex on a torus grid) and the second pass sums the
+kept lists instead of walking again; balls that do not fit are walked again (with a radius of
+``rho`` default radii about ``1 - 48 / (43 rho^2)`` of them on such a grid).
+Both cores take chunks of vertices; each vertex's sums are its own walk's, in its order, so the
+result does not depend on the number of threads. Measured (``python benchmarks/methods.py --n
+500 --no-peers``, a 250,000-vertex torus, 2 cores shared with other work): 4.1-8.8x the time
+of ``taubin``, quadric 1.6-3.9x in the same runs (before: 22x); of a call, the first pass's
+walks are about 60 %, the default radius 10-15 %, the second pass 10 %. An explicit radius of
+``rho`` default radii costs about ``rho^2`` times as much, and more with ``field="ball"`` as
+the second pass walks again. Hostile meshes (``benchmarks/robustness.py``, 100,000
+vertices against a torus grid of the same size): a fan of valence 100,000 0.7x, one polygon of
+100,000 corners 0.7x, a UV sphere 2.5x (before: 220 s on the fan, whose default ball covered
+most of it).
 Boundary vertices sum over their one-sided ball (no special case).
 """
 
@@ -72,7 +93,12 @@ from ..mesh.normals import face_vector_areas
 from ..mesh.polygons import Polygons, repeats_a_vertex
 from ..mesh.topology import parallel_chunks
 from ..result import Reason
-from .kernels import householder_basis, principal_from_form, tensor_from_principal, undefined
+from .kernels import (
+    householder_basis,
+    principal_from_form,
+    tensor_from_principal,
+    undefined,
+)
 
 __all__ = [
     "CANCEL",
@@ -88,7 +114,7 @@ __all__ = [
     "face_measures",
 ]
 
-#: Default ball radius, in median edge lengths of the mesh.
+#: Default ball radius, in median edge lengths of the mesh (each vertex weighing alike: `default_radius`).
 DEFAULT_RADIUS_EDGES = 2.0
 
 #: A face cut by the ball is weighted by the share of the centroids of its
@@ -784,8 +810,8 @@ def estimate(
         Unit vertex normals, zero rows where undefined.
     radius : float > 0, optional
         Ball radius in the units of ``vertices``; default `DEFAULT_RADIUS_EDGES` (2) times the
-        median edge length (of the faces with non-zero area). For marching-cubes surfaces: 2-3
-        voxels for smooth fields, 4-8 for binary masks (docs/methods.md).
+        median edge length, each vertex weighing alike (`default_radius`). For marching-cubes
+        surfaces: 2-3 voxels for smooth fields, 4-8 for binary masks (docs/methods.md).
     field : {"ball", "vertex"}
         ``"ball"`` (default): the vertex normals are replaced by the normalized sum of the
         vector areas of the faces in the ball (``normals`` is then not used); ``"vertex"``: the
