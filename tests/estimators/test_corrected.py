@@ -495,7 +495,9 @@ def test_kept_balls_and_thread_count_change_nothing(monkeypatch):
     import numba
 
     from curvtensor.estimators import corrected
+    from curvtensor.mesh import topology
 
+    monkeypatch.setattr(topology, "SERIAL_BELOW", 0)  # small meshes would run on one thread
     V, F = ct.surfaces.torus(40).vertices, ct.surfaces.torus(40).faces
     runs = []
     for kept, threads in ((corrected.KEPT_PER_VERTEX, 2), (0, 2), (5, 2), (corrected.KEPT_PER_VERTEX, 1), (5, 1)):

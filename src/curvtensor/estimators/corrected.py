@@ -73,8 +73,9 @@ kept lists instead of walking again; balls that do not fit are walked again (wit
 ``rho`` default radii about ``1 - 48 / (43 rho^2)`` of them on such a grid).
 Both cores take chunks of vertices; each vertex's sums are its own walk's, in its order, so the
 result does not depend on the number of threads. Measured (``python benchmarks/methods.py --n
-500 --no-peers``, a 250,000-vertex torus, 2 cores shared with other work): 4.1-8.8x the time
-of ``taubin``, quadric 1.6-3.9x in the same runs (before: 22x); of a call, the first pass's
+500 --no-peers``, a 250,000-vertex torus, 2 cores shared with other work, load 4-7): 6.7-9.9x
+the time of ``taubin``, quadric 2.1-3.9x in the same runs (before: 22x); side by side in one
+process the estimate itself went from 22.0x to 5.5x ``taubin``. Of a call, the first pass's
 walks are about 60 %, the default radius 10-15 %, the second pass 10 %. An explicit radius of
 ``rho`` default radii costs about ``rho^2`` times as much, and more with ``field="ball"`` as
 the second pass walks again. Hostile meshes (``benchmarks/robustness.py``, 100,000
