@@ -18,7 +18,7 @@ Conventions (decided once, see ``docs/conventions.md``):
 from __future__ import annotations
 
 import enum
-from dataclasses import dataclass, field
+from dataclasses import InitVar, dataclass, field
 
 import numpy as np
 
@@ -95,14 +95,20 @@ class Curvature:
         Unit principal directions, ``d1 x d2 = normals``; NaN where undefined (and for methods
         that estimate no directions).
     tensor : (n, 3, 3) float64
-        The paper's matrix ``M~`` (equation (2) estimated), symmetric, the normal a null vector,
-        tangent eigenvalues ``m1, m2`` with ``k1 = 3 m1 - m2`` and ``k2 = 3 m2 - m1``; same sign as
-        ``k1, k2``. For methods without such a matrix, the one built from their ``k1, k2, d1, d2``
-        by equations (3)-(4).
+        The paper's matrix ``M`` of equation (2), symmetric, the normal a null vector, tangent
+        eigenvalues ``m1, m2`` with ``k1 = 3 m1 - m2`` and ``k2 = 3 m2 - m1``; same sign as ``k1,
+        k2``. Not stored by the estimate: computed on first access from ``k1, k2, d1, d2`` by
+        equations (3)-(4), ``M = (3/8 k1 + 1/8 k2) d1 d1^t + (1/8 k1 + 3/8 k2) d2 d2^t``
+        (`curvtensor.estimators.kernels.tensor_from_principal`), then kept (read-only like the
+        other fields). For ``taubin`` this is its estimated ``M~`` to round-off (``M~`` is
+        ``m1 d1 d1^t + m2 d2 d2^t`` exactly, with ``d1, d2`` its tangent eigenvectors); for the
+        other methods the matrix their estimate implies. NaN where ``k1, k2, d1`` or ``d2`` is
+        NaN. A matrix passed as ``tensor`` (an ``.npz`` of an earlier version that stored one) is
+        kept as given; ``None`` (the default) means "computed on first access".
 
-    A method that estimates no directions (``meyer``) gives ``d1``, ``d2`` and ``tensor`` of NaN
-    at every vertex, valid or not: every field has the same shape whatever the method, and a
-    missing value is NaN as everywhere else (``None`` passed as ``tensor`` is stored so).
+    A method that estimates no directions (``meyer``) gives ``d1``, ``d2`` and so ``tensor`` of
+    NaN at every vertex, valid or not: every field has the same shape whatever the method, and a
+    missing value is NaN as everywhere else.
     valid : (n,) bool
         False where nothing could be estimated; every value there is NaN.
     reason : (n,) uint8
@@ -122,20 +128,30 @@ class Curvature:
     k2: np.ndarray
     d1: np.ndarray
     d2: np.ndarray
-    tensor: np.ndarray
     valid: np.ndarray
     reason: np.ndarray
     method: str = "taubin"
     flags: dict = field(default_factory=dict)
+    # keyword-only, optional: `tensor` (below) is computed on first access unless given
+    tensor: InitVar[np.ndarray | None] = field(default=None, kw_only=True)
+    _tensor: np.ndarray | None = field(default=None, init=False, repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self, tensor):
         # Read-only views: the record cannot be written through, and arrays the caller passed in
         # stay writable (their data are shared, not copied).
-        if self.tensor is None:
-            object.__setattr__(self, "tensor", np.full((len(self.k1), 3, 3), np.nan))
-        for name in ("normals", "k1", "k2", "d1", "d2", "tensor", "valid", "reason"):
+        for name in ("normals", "k1", "k2", "d1", "d2", "valid", "reason"):
             object.__setattr__(self, name, _frozen(getattr(self, name)))
         object.__setattr__(self, "flags", {key: _frozen(value) for key, value in self.flags.items()})
+        object.__setattr__(self, "_tensor", None if tensor is None else _frozen(np.asarray(tensor, dtype=np.float64)))
+
+    def _computed_tensor(self) -> np.ndarray:
+        """(n, 3, 3) float64: the paper's matrix ``M`` from ``k1, k2, d1, d2`` (see the class's
+        attributes), computed on first access and kept, read-only."""
+        if self._tensor is None:
+            from .estimators.kernels import tensor_from_principal  # the estimators import this module
+
+            object.__setattr__(self, "_tensor", _frozen(tensor_from_principal(self.k1, self.k2, self.d1, self.d2)))
+        return self._tensor
 
     def __len__(self) -> int:
         return len(self.k1)
@@ -202,6 +218,10 @@ class Curvature:
         if tensor:
             out["tensor"] = self.tensor
         return out
+
+
+# ``tensor`` is the constructor's keyword (an `InitVar`) and, on the record, this property.
+Curvature.tensor = property(Curvature._computed_tensor, doc=Curvature._computed_tensor.__doc__)
 
 
 def _frozen(value):

@@ -115,8 +115,8 @@ def _tensors(k1, k2, d1, d2, out):
         m2 = 0.125 * k1[i] + 0.375 * k2[i]
         for r in range(3):
             a, b = m1 * d1[i, r], m2 * d2[i, r]
-            for c in range(3):
-                out[i, r, c] = a * d1[i, c] + b * d2[i, c]
+            for c in range(r, 3):  # the upper triangle, mirrored: symmetric to the last bit
+                out[i, r, c] = out[i, c, r] = a * d1[i, c] + b * d2[i, c]
 
 
 def tensor_from_principal(k1: np.ndarray, k2: np.ndarray, d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
@@ -133,7 +133,8 @@ def tensor_from_principal(k1: np.ndarray, k2: np.ndarray, d1: np.ndarray, d2: np
     -------
     (n, 3, 3) float64
         ``(3/8 k1 + 1/8 k2) d1 d1^t + (1/8 k1 + 3/8 k2) d2 d2^t`` (equations (3)-(4) of Taubin
-        1995); NaN where any input is NaN. One pass (numba), no temporaries.
+        1995), symmetric to the last bit; NaN where any input is NaN. One pass (numba), no
+        temporaries.
     """
     out = np.empty((len(k1), 3, 3))
     _tensors(

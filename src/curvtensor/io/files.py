@@ -26,7 +26,6 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import MeshError
-from ..estimators.kernels import tensor_from_principal
 from ..mesh.polygons import Polygons, as_polygons, as_vertices
 from ..result import Curvature
 from . import arrays, gltf, neuro, obj, off, ply, stl, vtk
@@ -385,7 +384,7 @@ def _curvature(path, fields: dict, method: str, n: int | None = None) -> Curvatu
         if tensor.shape != (n, 3, 3):
             raise fail(path, "array 'tensor'", f"shape {tensor.shape}, expected ({n}, 3, 3)")
     else:
-        tensor = tensor_from_principal(k1, k2, d1, d2)
+        tensor = None  # `Curvature.tensor` computes it from k1, k2, d1, d2 when asked
     flags = {k[5:]: scalar(k, bool) for k in fields if k.startswith("flag_")}
     return Curvature(normals=vector("normals"), k1=k1, k2=k2, d1=d1, d2=d2, tensor=tensor,
                      valid=valid, reason=reason, method=method, flags=flags)
