@@ -412,7 +412,7 @@ def test_gathered_pass_is_the_face_loop_to_the_last_bit(name, given):
     _, corners = check_indexed(V, P, len(V))
     N_out, got = taubin.estimate_indexed(V, P, corners, N.copy() if given else None)
     assert N_out.tobytes() == N.tobytes()
-    for key in ("tensor", "k1", "k2", "d1", "d2"):
+    for key in ("k1", "k2", "d1", "d2"):
         assert got[key].tobytes() == expected[key].tobytes(), key
     assert np.isnan(got["k1"]).any() == (name == "damaged")
 

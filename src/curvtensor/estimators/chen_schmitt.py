@@ -22,7 +22,7 @@ are coordinates in the Householder tangent basis of Taubin's Section 4, which gi
 Taubin notes the original construction is quadratic in the number of neighbours; accumulating the
 3x3 normal equations makes it linear. Where the neighbour directions are degenerate (fewer than
 three distinct directions modulo pi) the vertex falls back to Taubin's equation (5) with uniform
-weights. ``tensor`` is ``M`` of equations (3)-(4) built from the result.
+weights. `curvtensor.Curvature.tensor` is ``M`` of equations (3)-(4) built from the result.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from numba import njit
 
 from ..mesh.adjacency import vertex_adjacency
 from ..mesh.polygons import Polygons
-from .kernels import add_form_term, pair, solve_forms, tangent_bases, tensor_from_principal
+from .kernels import add_form_term, pair, solve_forms, tangent_bases
 
 __all__ = ["estimate"]
 
@@ -68,7 +68,7 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> d
     Returns
     -------
     dict
-        ``tensor`` (n, 3, 3) from equations (3)-(4) of Taubin (1995); ``k1 >= k2`` (n,), 1/length
+        ``k1 >= k2`` (n,), 1/length
         (unit sphere, outward normals: 1); ``d1, d2`` (n, 3), ``d1 x d2 = N``; NaN where there is
         no normal or no usable neighbour. Boundary vertices use their one-sided neighbourhood.
         ``flags["fallback"]`` (n,) bool: True where the neighbour directions were degenerate
@@ -84,6 +84,6 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> d
     fallback = np.zeros(n, dtype=bool)
     solve_forms(acc, normals, T1, T2, k1, k2, d1, d2, fallback, 0.0)
     return {
-        "tensor": tensor_from_principal(k1, k2, d1, d2), "k1": k1, "k2": k2, "d1": d1, "d2": d2,
+        "k1": k1, "k2": k2, "d1": d1, "d2": d2,
         "flags": {"fallback": fallback},
     }  # fmt: skip

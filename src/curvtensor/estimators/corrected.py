@@ -71,7 +71,7 @@ from numba import get_num_threads, njit, prange
 from ..mesh.normals import face_vector_areas
 from ..mesh.polygons import Polygons, repeats_a_vertex, undirected_edges
 from ..result import Reason
-from .kernels import tangent_bases, tensor_from_principal
+from .kernels import tangent_bases
 
 __all__ = [
     "CANCEL",
@@ -375,8 +375,7 @@ def estimate(
         ``k1 >= k2`` (n,), 1/length (unit sphere, outward normals: 1); ``d1, d2`` (n, 3), unit,
         ``d1 x d2 = normals``; ``normals`` (n, 3): the field at the vertices (with
         ``field="ball"`` the averaged normals), whose tangent plane holds ``d1, d2``;
-        ``tensor`` (n, 3, 3): ``M`` of Taubin's equations (3)-(4) from the result; ``reason``
-        (n,) uint8: `Reason.NO_NORMAL` where the averaged normals cancel (a closed piece of
+        ``reason`` (n,) uint8: `Reason.NO_NORMAL` where the averaged normals cancel (a closed piece of
         surface smaller than the ball), `Reason.UNDEFINED` where the area measure of the ball
         is not positive. NaN there.
 
@@ -443,7 +442,6 @@ def estimate(
     d1[~ok] = d2[~ok] = np.nan
     return {
         "normals": U,
-        "tensor": tensor_from_principal(k1, k2, d1, d2),
         "k1": k1,
         "k2": k2,
         "d1": d1,

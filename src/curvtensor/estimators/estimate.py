@@ -143,7 +143,7 @@ def curvature(
             options = {k: np.ldexp(v, -shift) if k in LENGTH_OPTIONS and v is not None else v for k, v in options.items()}
         topo, N, fields = _estimate(V, P, estimate, normals, options)
         if shift:  # back to the caller's unit of length: exact powers of two
-            for key in ("k1", "k2", "tensor"):
+            for key in ("k1", "k2"):  # (`Curvature.tensor` follows: it is computed from them)
                 fields[key] = np.ldexp(fields[key], -shift)
         flags = fields.pop("flags", {})
         # a method may use normals of its own (``corrected`` averages them over its ball)

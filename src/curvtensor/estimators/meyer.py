@@ -19,7 +19,7 @@ For an interior vertex ``x_i`` of a triangle mesh:
   (which a smooth surface never has) is clamped to an umbilic and reported by `operators`.
 
 These are pointwise values (integrated quantities divided by ``A_mixed``). The method gives no
-principal directions: ``d1, d2`` are NaN and ``tensor`` is None. Boundary vertices (on an edge of
+principal directions: ``d1, d2`` are NaN, and so is `curvtensor.Curvature.tensor`. Boundary vertices (on an edge of
 a single triangle) are NaN: the cotangent formula and the ``2 pi`` deficit hold for interior
 vertices only. Polygons are split into the fan of triangles from their first vertex.
 
@@ -164,7 +164,7 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> d
     dict
         ``k1 >= k2`` (n,) float64 (unit sphere, outward normals: 1), NaN at boundary vertices and
         where there is no normal or no area; ``d1, d2`` (n, 3) all NaN (the method gives no
-        directions); ``tensor`` (n, 3, 3) NaN (no directions, so no matrix ``M``). ``reason`` (n,) uint8: ``Reason.BOUNDARY`` at boundary
+        directions, so no matrix ``M``). ``reason`` (n,) uint8: ``Reason.BOUNDARY`` at boundary
         vertices, ``Reason.DEGENERATE`` at the corners of zero-area triangles and slivers (see
         `SLIVER`). Where ``H^2 < K_G`` the root is clamped to zero (``k1 = k2 = H``) and
         ``flags["clamped"]`` (n,) bool is True.
@@ -176,6 +176,6 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> d
     reason = np.where(ops["boundary"], np.uint8(Reason.BOUNDARY), np.uint8(0))
     reason[ops["degenerate"]] = Reason.DEGENERATE
     return {
-        "tensor": np.full((len(vertices), 3, 3), np.nan), "k1": H + root, "k2": H - root, "d1": nan3, "d2": nan3.copy(),
+        "k1": H + root, "k2": H - root, "d1": nan3, "d2": nan3.copy(),
         "reason": reason, "flags": {"clamped": ops["clamped"]},
     }  # fmt: skip

@@ -30,7 +30,8 @@ the surface's higher-order terms.
 
 ``rings`` (default 2) trades noise for bias: more points average noise out, but the quadric
 cannot follow the surface's third-order terms across a wide patch. libigl uses a radius of 5
-rings by default. ``tensor`` is ``M`` of Taubin's equations (3)-(4) from the result. Cost:
+rings by default. `curvtensor.Curvature.tensor` is ``M`` of Taubin's equations (3)-(4) from the
+result. Cost:
 linear in the number of vertices times the (bounded) ring size.
 
 Implementation: one compiled pass over the vertices, in chunks on every core (each vertex
@@ -53,7 +54,7 @@ from ..mesh.adjacency import collect_ring, vertex_adjacency
 from ..mesh.polygons import Polygons
 from ..mesh.topology import parallel_chunks
 from ..result import Reason
-from .kernels import householder_basis, principal_from_form, tensor_from_principal, undefined
+from .kernels import householder_basis, principal_from_form, undefined
 
 DEGENERATE_REASON = np.uint8(Reason.DEGENERATE)
 
@@ -853,7 +854,7 @@ def estimate(
     Returns
     -------
     dict
-        ``tensor`` (n, 3, 3) from Taubin's equations (3)-(4); ``k1 >= k2`` (n,), 1/length (unit
+        ``k1 >= k2`` (n,), 1/length (unit
         sphere, outward normals: 1); ``d1, d2`` (n, 3), ``d1 x d2 = N``; NaN where there is no
         normal or fewer than three usable neighbours. Boundary vertices fit their one-sided
         neighbourhood. ``flags["reduced"]`` (n,) bool: True where too few neighbours forced a
@@ -872,7 +873,7 @@ def estimate_indexed(
     with `curvtensor.mesh.adjacency.vertex_adjacency_indexed`), or None to build them here."""
     k1, k2, d1, d2, reduced, reason = _run(vertices, polygons, normals, rings, degree, adjacency)
     return {
-        "tensor": tensor_from_principal(k1, k2, d1, d2), "k1": k1, "k2": k2, "d1": d1, "d2": d2,
+        "k1": k1, "k2": k2, "d1": d1, "d2": d2,
         "reason": reason, "flags": {"reduced": reduced},
     }  # fmt: skip
 

@@ -17,7 +17,7 @@ S. Rusinkiewicz, "Estimating curvatures and their derivatives on triangle meshes
 Sign: ``II = dN`` (the derivative of the normal), so a sphere with outward normals has
 ``II = I / r``: already the library's sign. The normals are the vertex normals passed in (the
 paper's area weighting by default; Rusinkiewicz uses Max's weights, ``normals="max"``).
-``tensor`` is ``M`` of equations (3)-(4) of Taubin (1995) from the result.
+`curvtensor.Curvature.tensor` is ``M`` of equations (3)-(4) of Taubin (1995) from the result.
 
 Boundary vertices average their one-sided faces (no special case). Polygons are split into the
 fan of triangles from their first vertex. One pass over faces, one over corners (numba): linear.
@@ -30,7 +30,7 @@ from numba import njit
 
 from ..mesh.measure import fan_triangles
 from ..mesh.polygons import Polygons, repeats_a_vertex
-from .kernels import DEGENERATE, principal_from_form, tangent_bases, tensor_from_principal, undefined
+from .kernels import DEGENERATE, principal_from_form, tangent_bases, undefined
 from .meyer import corner_areas
 
 __all__ = ["estimate", "face_tensors"]
@@ -195,8 +195,7 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> d
     Returns
     -------
     dict
-        ``tensor`` (n, 3, 3): ``M`` of Taubin's equations (3)-(4) from the result; ``k1 >= k2``
-        (n,), 1/length (unit sphere, outward normals: 1); ``d1, d2`` (n, 3), ``d1 x d2 = N``;
+        ``k1 >= k2`` (n,), 1/length (unit sphere, outward normals: 1); ``d1, d2`` (n, 3), ``d1 x d2 = N``;
         NaN where the vertex has no normal or no usable face.
     """
     n = len(vertices)
@@ -208,4 +207,4 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> d
     k1, k2 = np.empty(n), np.empty(n)
     d1, d2 = np.empty((n, 3)), np.empty((n, 3))
     _principal(acc, normals, T1, T2, k1, k2, d1, d2)
-    return {"tensor": tensor_from_principal(k1, k2, d1, d2), "k1": k1, "k2": k2, "d1": d1, "d2": d2}
+    return {"k1": k1, "k2": k2, "d1": d1, "d2": d2}

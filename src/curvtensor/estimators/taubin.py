@@ -28,7 +28,10 @@ which is exactly the sum over ``V^i`` with ``w_ij`` the summed area of the share
 building a neighbour list. Cost and memory are linear in the number of face corners. The
 face pass has a triangle kernel (each edge computed once for both its ends) and a general
 polygon kernel, which agree to the last bit; a second pass over the vertices normalizes the
-weights and diagonalizes.
+weights and diagonalizes. ``M~_i`` is kept in registers and not stored: its normal is a null
+vector and its tangent eigenpairs are ``(m1, d1), (m2, d2)``, so ``M~_i = m1 d1 d1^t + m2 d2 d2^t``
+is equations (3)-(4) of ``k1, k2, d1, d2``, which `curvtensor.Curvature.tensor` computes when
+asked (72 bytes per vertex fewer to write).
 
 Neighbours that coincide with ``v_i`` (a zero-length edge) or lie on its normal line (no tangent
 direction) are skipped, their weight left out of the normalization.
@@ -193,17 +196,14 @@ def _store(i, m00, m01, m02, m11, m12, m22, nx, ny, nz, k1, k2, d1, d2):
 
 
 @njit(cache=True)
-def _finish(acc, normals, tensor, k1, k2, d1, d2):
-    """Per vertex: normalize the weights to sum 1 (NaN where there is none), write ``M~``, then
-    its principal curvatures and directions."""
+def _finish(acc, normals, k1, k2, d1, d2):
+    """Per vertex: normalize the weights to sum 1 (NaN where there is none), then the principal
+    curvatures and directions of ``M~`` (kept in registers, not stored)."""
     for i in range(acc.shape[0]):
         w = acc[i, _W]
         s = 1.0 / w if w > 0.0 else np.nan
         m00, m01, m02 = acc[i, _M00] * s, acc[i, _M01] * s, acc[i, _M02] * s
         m11, m12, m22 = acc[i, _M11] * s, acc[i, _M12] * s, acc[i, _M22] * s
-        tensor[i, 0, 0], tensor[i, 0, 1], tensor[i, 0, 2] = m00, m01, m02
-        tensor[i, 1, 0], tensor[i, 1, 1], tensor[i, 1, 2] = m01, m11, m12
-        tensor[i, 2, 0], tensor[i, 2, 1], tensor[i, 2, 2] = m02, m12, m22
         _store(i, m00, m01, m02, m11, m12, m22, normals[i, 0], normals[i, 1], normals[i, 2], k1, k2, d1, d2)
 
 
@@ -223,7 +223,7 @@ _CHUNK = 1 << 12
 
 
 @njit(cache=True, parallel=True)
-def _gathered_triangles(vertices, faces, start, corner, area_normals, normals, tensor, k1, k2, d1, d2):
+def _gathered_triangles(vertices, faces, start, corner, area_normals, normals, k1, k2, d1, d2):
     """`_gathered` for triangles, chunks of vertices on every core: per corner of vertex ``i``,
     the face's edges and vector area as `_accumulate_triangles` computes them (from the face's
     first vertex), kept in a scratch row so that the normal (their sum, which is
@@ -276,25 +276,22 @@ def _gathered_triangles(vertices, faces, start, corner, area_normals, normals, t
                         acc[0] + m[0], acc[1] + m[1], acc[2] + m[2], acc[3] + m[3], acc[4] + m[4], acc[5] + m[5],
                         acc[6] + m[6],
                     )  # fmt: skip
-            _finish_vertex(i, acc, nx, ny, nz, tensor, k1, k2, d1, d2)
+            _finish_vertex(i, acc, nx, ny, nz, k1, k2, d1, d2)
 
 
 @njit(cache=True, inline="always")
-def _finish_vertex(i, acc, nx, ny, nz, tensor, k1, k2, d1, d2):
+def _finish_vertex(i, acc, nx, ny, nz, k1, k2, d1, d2):
     """`_finish` for one vertex whose sums ``acc`` (the 6 upper-triangle sums, the weight) are
-    in registers."""
+    in registers: ``M~`` stays there too."""
     w = acc[6]
     s = 1.0 / w if w > 0.0 else np.nan
     m00, m01, m02 = acc[0] * s, acc[1] * s, acc[2] * s
     m11, m12, m22 = acc[3] * s, acc[4] * s, acc[5] * s
-    tensor[i, 0, 0], tensor[i, 0, 1], tensor[i, 0, 2] = m00, m01, m02
-    tensor[i, 1, 0], tensor[i, 1, 1], tensor[i, 1, 2] = m01, m11, m12
-    tensor[i, 2, 0], tensor[i, 2, 1], tensor[i, 2, 2] = m02, m12, m22
     _store(i, m00, m01, m02, m11, m12, m22, nx, ny, nz, k1, k2, d1, d2)
 
 
 @njit(cache=True, parallel=True)
-def _gathered(vertices, indices, k, start, corner, area_normals, normals, tensor, k1, k2, d1, d2):
+def _gathered(vertices, indices, k, start, corner, area_normals, normals, k1, k2, d1, d2):
     """Both passes at once, vertex by vertex on every core, for faces of ``k`` vertices: gather
     vertex ``i``'s corners through the `Corners` index (``start``, ``corner``), sum
     ``|f| kappa_ij T_ij T_ij^t`` over each face's other vertices in face order — the additions of
@@ -329,7 +326,7 @@ def _gathered(vertices, indices, k, start, corner, area_normals, normals, tensor
                     acc[0] + m[0], acc[1] + m[1], acc[2] + m[2], acc[3] + m[3], acc[4] + m[4], acc[5] + m[5],
                     acc[6] + m[6],
                 )  # fmt: skip
-        _finish_vertex(i, acc, nx, ny, nz, tensor, k1, k2, d1, d2)
+        _finish_vertex(i, acc, nx, ny, nz, k1, k2, d1, d2)
 
 
 def estimate_indexed(vertices: np.ndarray, polygons: Polygons, corners: Corners, normals: np.ndarray | None = None):
@@ -358,21 +355,20 @@ def estimate_indexed(vertices: np.ndarray, polygons: Polygons, corners: Corners,
     n = len(vertices)
     area_normals = normals is None
     N = np.empty((n, 3)) if area_normals else normals
-    M = np.empty((n, 3, 3))
     k1, k2 = np.empty(n), np.empty(n)
     d1, d2 = np.empty((n, 3)), np.empty((n, 3))
     if polygons.size == 3:
         with parallel_chunks(1, n):  # chunks of vertices, one at a time
             _gathered_triangles(
-                vertices, polygons.as_array(), corners.start, corners.corner, area_normals, N, M, k1, k2, d1, d2
+                vertices, polygons.as_array(), corners.start, corners.corner, area_normals, N, k1, k2, d1, d2
             )
     else:
         with parallel_chunks(_CHUNK, n):
             _gathered(
-                vertices, polygons.indices, polygons.size, corners.start, corners.corner, area_normals, N, M, k1, k2,
-                d1, d2,
+                vertices, polygons.indices, polygons.size, corners.start, corners.corner, area_normals, N, k1, k2, d1,
+                d2,
             )  # fmt: skip
-    return N, {"tensor": M, "k1": k1, "k2": k2, "d1": d1, "d2": d2}
+    return N, {"k1": k1, "k2": k2, "d1": d1, "d2": d2}
 
 
 def _accumulated(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> np.ndarray:
@@ -445,13 +441,14 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> d
     Returns
     -------
     dict
-        ``tensor`` (n, 3, 3), ``k1``, ``k2`` (n,), ``d1``, ``d2`` (n, 3), float64, NaN where the
-        vertex has no normal or no usable neighbour.
+        ``k1``, ``k2`` (n,), ``d1``, ``d2`` (n, 3), float64, NaN where the vertex has no normal or
+        no usable neighbour. ``M~`` itself is not returned (`tensor` computes it): it is
+        ``m1 d1 d1^t + m2 d2 d2^t`` with ``m1 = (3 k1 + k2) / 8``, ``m2 = (k1 + 3 k2) / 8``, which
+        `curvtensor.Curvature.tensor` rebuilds to round-off on first access.
     """
     acc = _accumulated(vertices, polygons, normals)
     n = len(vertices)
-    M = np.empty((n, 3, 3))
     k1, k2 = np.empty(n), np.empty(n)
     d1, d2 = np.empty((n, 3)), np.empty((n, 3))
-    _finish(acc, normals, M, k1, k2, d1, d2)
-    return {"tensor": M, "k1": k1, "k2": k2, "d1": d1, "d2": d2}
+    _finish(acc, normals, k1, k2, d1, d2)
+    return {"k1": k1, "k2": k2, "d1": d1, "d2": d2}

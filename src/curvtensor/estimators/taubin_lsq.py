@@ -22,8 +22,8 @@ The right-hand side of its normal equations is exactly ``(m11, 2 m12, m22)`` of 
 ``M~_i`` (times ``sum_j w_ij``); with evenly spread directions the normal matrix becomes
 ``[[3/8, 0, 1/8], [0, 1/2, 0], [1/8, 0, 3/8]]`` and the solution is equation (5): the fit
 generalizes the paper's formula to uneven neighbourhoods. Principal curvatures and directions
-are the eigenpairs of ``K_i`` (no 3/8-1/8 relation). ``tensor`` is the matrix ``M`` built from
-them by equations (3)-(4), comparable with the paper's ``M~``.
+are the eigenpairs of ``K_i`` (no 3/8-1/8 relation). `curvtensor.Curvature.tensor` is the matrix
+``M`` built from them by equations (3)-(4), comparable with the paper's ``M~``.
 
 Where the neighbours' directions do not determine a quadratic form (fewer than three distinct
 directions modulo pi, e.g. some boundary corners) the paper's closed form is used instead,
@@ -49,7 +49,7 @@ import numpy as np
 from numba import njit
 
 from ..mesh.polygons import Polygons
-from .kernels import add_form_term, face_range, pair, solve_forms, tangent_bases, tensor_from_principal, vector_area
+from .kernels import add_form_term, face_range, pair, solve_forms, tangent_bases, vector_area
 
 __all__ = ["estimate"]
 
@@ -127,7 +127,6 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, *, r
     Returns
     -------
     dict
-        ``tensor`` (n, 3, 3): ``M`` of equations (3)-(4) from the fitted ``k1, k2, d1, d2``;
         ``k1 >= k2`` (n,) in 1/length (unit sphere, outward normals: 1); ``d1, d2`` (n, 3) with
         ``d1 x d2 = N``. NaN where the vertex has no normal or no usable neighbour. At a
         boundary vertex the fit uses the one-sided neighbourhood (no special case).
@@ -141,6 +140,6 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, *, r
     """
     k1, k2, d1, d2, fallback = fit(vertices, polygons, normals, ridge=ridge)
     return {
-        "tensor": tensor_from_principal(k1, k2, d1, d2), "k1": k1, "k2": k2, "d1": d1, "d2": d2,
+        "k1": k1, "k2": k2, "d1": d1, "d2": d2,
         "flags": {"fallback": fallback},
     }  # fmt: skip
