@@ -5,13 +5,15 @@
 
 Prints, all measured in this one process after a warm-up:
 
-* the ratio of ``ct.curvature`` (validation, topology check, normals, tensor, k, d: all of it)
+* the ratio of ``ct.curvature`` (validation, topology check, normals, k, d: all of it; the
+  tensor is computed from k1, k2, d1, d2 on first access of ``Curvature.tensor``, timed apart)
   to numpy's gather-and-cross of every face
   (``np.cross(V[F[:,1]] - V[F[:,0]], V[F[:,2]] - V[F[:,0]])``) on a 1M-vertex torus — the
   cheapest thing that touches every face once; the target is at most 1.0. Measured with every
   numba thread and with one, interleaved with the baseline;
 * where the time goes: validation, the topology check (which builds the vertex-to-corner
-  index), the gathered pass (normals, tensor, k, d) and the rest of the call;
+  index), the gathered pass (normals, k, d) and the rest of the call; then the first access of
+  ``Curvature.tensor`` (not part of the call);
 * the time from 250k to 4M vertices, the fitted exponent (1 = linear; target <= 1.05), the
   ratio to the baseline at each size, and one larger point (16M by default);
 * the peak extra memory per vertex during the call, outputs included (tracemalloc sees numpy's
@@ -99,7 +101,7 @@ def stages(V, F, repeats: int) -> dict:
     for _ in range(repeats):
         Vv, P = clock("validation", validated, V, F)
         _, corners = clock("topology check + corner index", topology.check_indexed, Vv, P, len(Vv))
-        clock("gathered pass (normals, tensor, k, d)", taubin.estimate_indexed, Vv, P, corners)
+        clock("gathered pass (normals, k, d)", taubin.estimate_indexed, Vv, P, corners)
         del corners
         clock("whole call", ct.curvature, V, F)
         gc.collect()
@@ -108,6 +110,22 @@ def stages(V, F, repeats: int) -> dict:
         t for name, t in times.items() if name != "whole call"
     )
     return times
+
+
+def tensor_access(V, F, repeats: int) -> tuple[float, float]:
+    """Median seconds of the first access of ``Curvature.tensor`` (equations (3)-(4) of ``k1, k2,
+    d1, d2``, computed then), and its median ratio to the baseline, interleaved."""
+    t, r = [], []
+    for _ in range(repeats):
+        c = ct.curvature(V, F)
+        b = timed(baseline, V, F)
+        start = time.perf_counter()
+        c.tensor
+        t.append(time.perf_counter() - start)
+        r.append(t[-1] / b)
+        del c
+        gc.collect()
+    return float(np.median(t)), float(np.median(r))
 
 
 def scaling(sizes, repeats: int):
@@ -201,6 +219,8 @@ def main(argv=None) -> int:
     print("where the time goes (median ms, stages run one after the other):")
     for name, t in stages(V, F, args.repeats).items():
         print(f"  {name:<40} {t * 1e3:8.1f}")
+    t, ratio = tensor_access(V, F, args.repeats)
+    print(f"first access of Curvature.tensor (not in the call): {t * 1e3:.1f} ms, {ratio:.2f} of the baseline, 72 bytes/vertex")
 
     sizes = [int(s) for s in args.sizes.split(",") if s]
     rows, exponent = scaling(sizes, max(3, args.repeats // 2))
