@@ -120,7 +120,7 @@ def tensor_access(V, F, repeats: int) -> tuple[float, float]:
         c = ct.curvature(V, F)
         b = timed(baseline, V, F)
         start = time.perf_counter()
-        c.tensor
+        _ = c.tensor
         t.append(time.perf_counter() - start)
         r.append(t[-1] / b)
         del c

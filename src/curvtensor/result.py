@@ -148,7 +148,8 @@ class Curvature:
         """(n, 3, 3) float64: the paper's matrix ``M`` from ``k1, k2, d1, d2`` (see the class's
         attributes), computed on first access and kept, read-only."""
         if self._tensor is None:
-            from .estimators.kernels import tensor_from_principal  # the estimators import this module
+            # imported here: the estimators import this module
+            from .estimators.kernels import tensor_from_principal
 
             object.__setattr__(self, "_tensor", _frozen(tensor_from_principal(self.k1, self.k2, self.d1, self.d2)))
         return self._tensor
