@@ -97,7 +97,6 @@ from ..result import Reason
 from .kernels import (
     householder_basis,
     principal_from_form,
-    tensor_from_principal,
     undefined,
 )
 
@@ -827,8 +826,7 @@ def estimate(
         ``k1 >= k2`` (n,), 1/length (unit sphere, outward normals: 1); ``d1, d2`` (n, 3), unit,
         ``d1 x d2 = normals``; ``normals`` (n, 3): the field at the vertices (with
         ``field="ball"`` the averaged normals), whose tangent plane holds ``d1, d2``;
-        ``tensor`` (n, 3, 3): ``M`` of Taubin's equations (3)-(4) from the result; ``reason``
-        (n,) uint8: `Reason.NO_NORMAL` where the averaged normals cancel (a closed piece of
+        ``reason`` (n,) uint8: `Reason.NO_NORMAL` where the averaged normals cancel (a closed piece of
         surface smaller than the ball), `Reason.UNDEFINED` where the area measure of the ball
         is not positive. NaN there.
 
@@ -876,7 +874,6 @@ def estimate(
 
     return {
         "normals": U,
-        "tensor": tensor_from_principal(k1, k2, d1, d2),
         "k1": k1,
         "k2": k2,
         "d1": d1,
