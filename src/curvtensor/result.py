@@ -22,7 +22,7 @@ from dataclasses import InitVar, dataclass, field
 
 import numpy as np
 
-__all__ = ["Curvature", "Reason", "SCALARS", "SIGNED", "VECTORS", "COMPONENTS"]
+__all__ = ["Curvature", "Reason", "SCALARS", "SIGNED", "VECTORS", "COMPONENTS", "tensor_from_principal"]
 
 #: The per-vertex scalar fields and their units: the one naming of fields that files, other
 #: libraries' objects, pictures and the viewer all use (see `Curvature.as_dict`).
@@ -99,7 +99,7 @@ class Curvature:
         eigenvalues ``m1, m2`` with ``k1 = 3 m1 - m2`` and ``k2 = 3 m2 - m1``; same sign as ``k1,
         k2``. Not stored by the estimate: computed on first access from ``k1, k2, d1, d2`` by
         equations (3)-(4), ``M = (3/8 k1 + 1/8 k2) d1 d1^t + (1/8 k1 + 3/8 k2) d2 d2^t``
-        (`curvtensor.estimators.kernels.tensor_from_principal`), then kept (read-only like the
+        (`tensor_from_principal`), then kept (read-only like the
         other fields). For ``taubin`` this is its estimated ``M~`` to round-off (``M~`` is
         ``m1 d1 d1^t + m2 d2 d2^t`` exactly, with ``d1, d2`` its tangent eigenvectors); for the
         other methods the matrix their estimate implies. NaN where ``k1, k2, d1`` or ``d2`` is
@@ -148,9 +148,6 @@ class Curvature:
         """(n, 3, 3) float64: the paper's matrix ``M`` from ``k1, k2, d1, d2`` (see the class's
         attributes), computed on first access and kept, read-only."""
         if self._tensor is None:
-            # imported here: the estimators import this module
-            from .estimators.kernels import tensor_from_principal
-
             object.__setattr__(self, "_tensor", _frozen(tensor_from_principal(self.k1, self.k2, self.d1, self.d2)))
         return self._tensor
 
@@ -231,3 +228,31 @@ def _frozen(value):
     view = value.view()
     view.flags.writeable = False
     return view
+
+
+def tensor_from_principal(k1: np.ndarray, k2: np.ndarray, d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
+    """The paper's matrix ``M`` (equation (2)) from principal curvatures and directions.
+
+    Parameters
+    ----------
+    k1, k2 : (n,) float64
+        Principal curvatures, library sign.
+    d1, d2 : (n, 3) float64
+        Unit principal directions.
+
+    Returns
+    -------
+    (n, 3, 3) float64
+        ``(3/8 k1 + 1/8 k2) d1 d1^t + (1/8 k1 + 3/8 k2) d2 d2^t`` (equations (3)-(4) of Taubin
+        1995); entry ``(r, c)`` for ``r <= c`` is ``m1 d1_r d1_c + m2 d2_r d2_c`` and the lower
+        triangle mirrors it (symmetric to the last bit); NaN where any input is NaN.
+    """
+    k1, k2 = np.asarray(k1, dtype=np.float64), np.asarray(k2, dtype=np.float64)
+    d1, d2 = np.asarray(d1, dtype=np.float64), np.asarray(d2, dtype=np.float64)
+    a = (0.375 * k1 + 0.125 * k2)[:, None] * d1
+    b = (0.125 * k1 + 0.375 * k2)[:, None] * d2
+    out = a[:, :, None] * d1[:, None, :]
+    out += b[:, :, None] * d2[:, None, :]
+    upper, lower = np.triu_indices(3, 1)
+    out[:, lower, upper] = out[:, upper, lower]
+    return out

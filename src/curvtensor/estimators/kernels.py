@@ -12,9 +12,6 @@
 * `fit_form`, `add_form_term`, `solve_forms`: the weighted least-squares fit of such a form to
   directional curvatures ``kappa_j`` along unit tangents ``(u_j, v_j)``, from accumulated
   normal equations (``taubin-lsq`` and ``chen-schmitt``).
-* `tensor_from_principal`: the paper's matrix ``M`` of equation (2) in closed form, equations
-  (3)-(4): ``M = (3/8 k1 + 1/8 k2) d1 d1^t + (1/8 k1 + 3/8 k2) d2 d2^t``, for estimators that
-  produce ``k1, k2, d1, d2`` but no matrix of their own.
 * `undefined`: a vertex without an estimate (NaN values).
 * `face_range` and `vector_area` come from `curvtensor.mesh.kernels`, re-exported here so that an
   estimator takes its primitives from one place.
@@ -40,7 +37,6 @@ __all__ = [
     "fit_form",
     "add_form_term",
     "solve_forms",
-    "tensor_from_principal",
     "face_range",
     "vector_area",
 ]
@@ -107,41 +103,6 @@ def fit_form(g00, g01, g02, g11, g12, g22, r0, r1, r2):
     c = (c02 * r0 + c12 * r1 + c22 * r2) / det
     return True, a, b, c
 
-
-@njit(cache=True)
-def _tensors(k1, k2, d1, d2, out):
-    for i in range(k1.shape[0]):
-        m1 = 0.375 * k1[i] + 0.125 * k2[i]
-        m2 = 0.125 * k1[i] + 0.375 * k2[i]
-        for r in range(3):
-            a, b = m1 * d1[i, r], m2 * d2[i, r]
-            for c in range(r, 3):  # the upper triangle, mirrored: symmetric to the last bit
-                out[i, r, c] = out[i, c, r] = a * d1[i, c] + b * d2[i, c]
-
-
-def tensor_from_principal(k1: np.ndarray, k2: np.ndarray, d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
-    """The paper's matrix ``M`` (equation (2)) from principal curvatures and directions.
-
-    Parameters
-    ----------
-    k1, k2 : (n,) float64
-        Principal curvatures, library sign.
-    d1, d2 : (n, 3) float64
-        Unit principal directions.
-
-    Returns
-    -------
-    (n, 3, 3) float64
-        ``(3/8 k1 + 1/8 k2) d1 d1^t + (1/8 k1 + 3/8 k2) d2 d2^t`` (equations (3)-(4) of Taubin
-        1995), symmetric to the last bit; NaN where any input is NaN. One pass (numba), no
-        temporaries.
-    """
-    out = np.empty((len(k1), 3, 3))
-    _tensors(
-        np.ascontiguousarray(k1, dtype=np.float64), np.ascontiguousarray(k2, dtype=np.float64),
-        np.ascontiguousarray(d1, dtype=np.float64), np.ascontiguousarray(d2, dtype=np.float64), out,
-    )  # fmt: skip
-    return out
 
 #: Relative size below which a tangent projection counts as zero: ``||t||^2 <= TINY ||d||^2``.
 TINY = 1e-24

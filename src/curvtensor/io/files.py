@@ -225,7 +225,7 @@ def save(path, vertices, faces, result: Curvature | None = None, *, field: str =
             the mesh alone (STL: triangles only, float32).
 
         No format stores ``tensor``: it is ``k1, k2, d1, d2`` by equations (3)-(4) of the paper
-        (`curvtensor.estimators.kernels.tensor_from_principal`; for ``taubin``, whose matrix is
+        (`curvtensor.result.tensor_from_principal`; for ``taubin``, whose matrix is
         estimated first, to within 2e-15 of its largest entry), and `load_result` rebuilds it.
     vertices : (n, 3) array-like
     faces : faces as accepted by `curvtensor.curvature`

@@ -49,7 +49,7 @@ import importlib.util
 
 import numpy as np
 
-from ..estimators.kernels import tensor_from_principal
+from ..result import tensor_from_principal
 
 __all__ = ["PEERS", "available", "estimate", "PACKAGES"]
 
