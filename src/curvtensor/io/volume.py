@@ -375,8 +375,9 @@ def gradient_normals(volume, vertices, *, affine=None, spacing=None, inside: str
     Raises
     ------
     ValueError
-        Naming the argument: a volume that is not 3-D and finite, a bad affine, spacing, inside
-        or sigma; `MeshError` for vertices that are not (n, 3) finite numbers.
+        Naming the argument: a bad affine, spacing, inside or sigma.
+    MeshError
+        A volume that is not a finite 3-D array, vertices that are not (n, 3) finite numbers.
     """
     from ..mesh.polygons import as_vertices
 
