@@ -99,12 +99,7 @@ def _adjacency(offsets, indices, k, n_faces, keep, n, threads):
     wide = np.empty(bound[n], dtype=np.int64)
     sizes = np.empty(n, dtype=np.int64)
     _gather_neighbours(offsets, indices, k, count, faces, bound, mark, wide, sizes)
-    out_offsets = np.zeros(n + 1, dtype=np.int64)
-    for i in range(n):
-        out_offsets[i + 1] = out_offsets[i] + sizes[i]
-    out = np.empty(out_offsets[n], dtype=np.int64)
-    _pack(bound, wide, sizes, out_offsets, out)
-    return out_offsets, out
+    return _packed(bound, wide, sizes)
 
 
 @njit(cache=True, parallel=True)
@@ -129,6 +124,18 @@ def _gather_neighbours(offsets, indices, k, count, faces, bound, mark, wide, siz
                         pos += 1
             _sort_run(wide, first, pos)
             sizes[i] = pos - first
+
+
+@njit(cache=True)
+def _packed(bound, wide, sizes):
+    """The CSR ``(offsets, neighbours)`` of the lists ``wide[bound[i]:bound[i] + sizes[i]]``."""
+    n = sizes.shape[0]
+    out_offsets = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        out_offsets[i + 1] = out_offsets[i] + sizes[i]
+    out = np.empty(out_offsets[n], dtype=np.int64)
+    _pack(bound, wide, sizes, out_offsets, out)
+    return out_offsets, out
 
 
 @njit(cache=True, parallel=True)
@@ -229,12 +236,7 @@ def _adjacency_indexed(indices, k, start, corner, skip, threads):
     wide = np.empty(bound[n], dtype=np.int64)
     sizes = np.empty(n, dtype=np.int64)
     _gather_indexed(indices, k, start, corner, skip, bound, mark, wide, sizes)
-    out_offsets = np.zeros(n + 1, dtype=np.int64)
-    for i in range(n):
-        out_offsets[i + 1] = out_offsets[i] + sizes[i]
-    out = np.empty(out_offsets[n], dtype=np.int64)
-    _pack(bound, wide, sizes, out_offsets, out)
-    return out_offsets, out
+    return _packed(bound, wide, sizes)
 
 
 @njit(cache=True, parallel=True)
