@@ -1,7 +1,8 @@
 """adjacency: CSR neighbours V^i, k-rings and boundary vertices against straightforward sets."""
 
+import numpy as np
 
-from curvtensor.mesh.adjacency import boundary_vertices, rings, vertex_adjacency
+from curvtensor.mesh.adjacency import boundary_vertices, faces_by_vertex, rings, vertex_adjacency
 from curvtensor.mesh.polygons import as_polygons
 from curvtensor import surfaces
 
@@ -143,3 +144,15 @@ def test_indexed_adjacency_matches_sets_with_zero_area_and_repeating_faces():
                 numba.set_num_threads(previous)
             assert [nb[offsets[i] : offsets[i + 1]].tolist() for i in range(len(V))] == ref
             assert np.array_equal(offsets, expected[0]) and np.array_equal(nb, expected[1])
+
+
+def test_faces_by_vertex_is_the_stable_sort_of_the_corners():
+    """Against numpy: the faces of each vertex, ascending, once per corner, mixed sizes too."""
+    rng = np.random.default_rng(7)
+    for faces in (rng.integers(0, 40, size=(200, 3)), [list(rng.integers(0, 40, size=int(s))) for s in rng.integers(3, 7, size=150)]):
+        P = as_polygons(faces, 45)
+        corner_face = np.repeat(np.arange(P.n_faces), P.sizes)
+        order = np.argsort(P.indices, kind="stable")
+        offsets, got = faces_by_vertex(P, 45)
+        assert np.array_equal(offsets, np.concatenate([[0], np.cumsum(np.bincount(P.indices, minlength=45))]))
+        assert np.array_equal(got, corner_face[order])

@@ -90,6 +90,7 @@ from __future__ import annotations
 import numpy as np
 from numba import get_num_threads, njit, prange
 
+from ..mesh.adjacency import faces_by_vertex
 from ..mesh.normals import face_vector_areas
 from ..mesh.polygons import Polygons, repeats_a_vertex
 from ..mesh.topology import parallel_chunks
@@ -483,29 +484,6 @@ def _star_sums(values, offsets, faces_of, centres, out):
                 out[i, q] += values[faces_of[p], q] / 3.0
 
 
-@njit(cache=True)
-def _corner_csr(triangles, n_points, offsets, faces_of):
-    for f in range(triangles.shape[0]):
-        for c in range(3):
-            offsets[triangles[f, c] + 1] += 1
-    for i in range(n_points):
-        offsets[i + 1] += offsets[i]
-    fill = offsets[:-1].copy()
-    for f in range(triangles.shape[0]):  # in corner order: each point's faces ascending
-        for c in range(3):
-            u = triangles[f, c]
-            faces_of[fill[u]] = f
-            fill[u] += 1
-
-
-def _faces_of_points(triangles: np.ndarray, n_points: int):
-    """CSR ``offsets (n_points + 1,), faces_of``: the triangles of every point (a counting sort)."""
-    offsets = np.zeros(n_points + 1, dtype=np.int64)
-    faces_of = np.empty(3 * len(triangles), dtype=np.int64)
-    _corner_csr(triangles, n_points, offsets, faces_of)
-    return offsets, faces_of
-
-
 #: With ``field="ball"`` the second pass reuses the first pass's list of (face, share) of each
 #: ball, kept in a buffer of this many entries (5 bytes each) per vertex; the balls that do not
 #: fit are walked again.
@@ -533,7 +511,7 @@ class _Balls:
     def __init__(self, points, triangles, radius, n_centres, *, keep, star=False):
         self.points = np.ascontiguousarray(points, dtype=np.float64)
         self.triangles = np.ascontiguousarray(triangles, dtype=np.int64)
-        self.offsets, self.faces_of = _faces_of_points(self.triangles, len(points))
+        self.offsets, self.faces_of = faces_by_vertex(Polygons(None, self.triangles.reshape(-1), 3), len(points))
         self.keep, self.star = keep, star
         self.main = self._group(np.arange(int(n_centres), dtype=np.int64), np.full(int(n_centres), float(radius) ** 2))
         self.empty = None

@@ -21,7 +21,7 @@ from .polygons import Polygons, as_polygons, as_vertices, repeats_a_vertex
 from .topology import parallel_chunks
 
 __all__ = [
-    "vertex_adjacency", "vertex_adjacency_indexed", "boundary_vertices", "rings", "collect_ring", "HUB", "NEAR", "near_coincident_edges",
+    "vertex_adjacency", "vertex_adjacency_indexed", "faces_by_vertex", "boundary_vertices", "rings", "collect_ring", "HUB", "NEAR", "near_coincident_edges",
     "snap_near_coincident",
 ]  # fmt: skip
 
@@ -196,6 +196,29 @@ def vertex_adjacency(
             _drop_zero_area(vertices, P.kernel_offsets, P.indices, P.size, P.n_faces, keep)
     with parallel_chunks(1, n):  # chunks of `_CHUNK` vertices, one at a time
         return _adjacency(P.kernel_offsets, P.indices, P.size, P.n_faces, keep, n, numba.get_num_threads())
+
+
+def faces_by_vertex(polygons: Polygons, n_vertices: int) -> tuple[np.ndarray, np.ndarray]:
+    """The faces of every vertex (a counting sort of the corners by vertex).
+
+    Parameters
+    ----------
+    polygons : Polygons
+        Validated faces (every one counted, also those repeating a vertex: once per corner).
+    n_vertices : int
+        Number of vertices ``n``.
+
+    Returns
+    -------
+    offsets : (n + 1,) int64
+        Vertex ``i`` is a corner of ``faces[offsets[i]:offsets[i + 1]]``.
+    faces : (offsets[-1],) int64
+        Face indices, ascending within each vertex (a face appears once per corner at ``i``).
+    """
+    P = polygons
+    keep = np.ones(P.n_faces, dtype=np.bool_)
+    offsets, faces, _ = _faces_by_vertex(P.kernel_offsets, P.indices, P.size, P.n_faces, keep, int(n_vertices))
+    return offsets, faces
 
 
 def vertex_adjacency_indexed(polygons: Polygons, corners, skip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
