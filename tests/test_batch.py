@@ -357,11 +357,12 @@ def test_output_name_of_254_characters(scans, tmp_path):
 
 
 def _busy_scans(tmp_path, count):
-    """``count`` spheres of 40,962 vertices in ``tmp_path/scans``: large enough that a parallel
-    batch over them is still running when a test stops it or kills one of its workers."""
+    """``count`` spheres of 163,842 vertices in ``tmp_path/scans``: large enough that a parallel
+    batch over them is still running when a test stops it or kills one of its workers, and that
+    writing an output (the window in which its temporary exists) outlasts the tests' polling."""
     scans = tmp_path / "scans"
     scans.mkdir()
-    s = surfaces.icosphere(level=6)
+    s = surfaces.icosphere(level=7)
     for i in range(count):
         io.save(scans / f"s{i}.ply", s.vertices * (1 + i), s.faces)
     return scans
