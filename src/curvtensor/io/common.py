@@ -59,7 +59,9 @@ def polygons_from_sizes(sizes, indices: np.ndarray) -> Polygons:
     indices = np.ascontiguousarray(indices, dtype=np.int64)
     if np.ndim(sizes) == 0:
         k = int(sizes)
-        return Polygons(np.arange(0, len(indices) + 1, k, dtype=np.int64), indices, k)
+        if k > 0:
+            return Polygons(None, indices, k)  # offsets built on first use, if ever
+        return Polygons(np.zeros(len(indices) + 1, dtype=np.int64), indices, 0)
     sizes = np.asarray(sizes, dtype=np.int64)
     offsets = np.zeros(len(sizes) + 1, dtype=np.int64)
     np.cumsum(sizes, out=offsets[1:])

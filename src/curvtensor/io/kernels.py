@@ -197,39 +197,27 @@ def ply_record_starts(buf, start, count, is_list, sizes, count_sizes, count_sign
 
 
 @numba.njit(cache=True, nogil=True)
-def ply_fixed_lists(buf, start, count, stride, count_at, count_size, k, index_at, index_size, signed, big, out):
-    """Read a binary PLY element whose records all have the same size ``stride``: check that the
-    list count at byte ``count_at`` of every record is ``k`` and copy the ``k`` integers of
-    ``index_size`` bytes from byte ``index_at`` into ``out`` (count * k,) int64.
+def ply_fixed_lists(counts, items, out):
+    """Check and convert the face lists of a binary PLY element whose records all have one size.
+
+    ``counts`` (m,) is each record's list count and ``items`` (m, k) its ``k`` integers, both
+    strided views into the file's bytes (native byte order, any integer types). Copies the
+    items into ``out`` (m * k,) int64 when every count is ``k``.
 
     Returns ``(record, lo, hi)``: ``record`` is the first record whose count is not ``k`` (-1 if
-    none), ``lo, hi`` the smallest and largest index read. Indices of 8 unsigned bytes beyond
-    int64 come out negative (``lo < 0``), as out-of-range indices.
+    none; ``out`` is then not filled), ``lo, hi`` the smallest and largest index read.
     """
+    m, k = items.shape
+    # counts first, in a loop of its own (no branch in the copy below)
+    for r in range(m):
+        if counts[r] != k:
+            return r, np.int64(0), np.int64(-1)
     lo = np.int64(_I64_MAX)
     hi = np.int64(-_I64_MAX - 1)
-    top = np.int64(1) << (8 * index_size - 1) if index_size < 8 else np.int64(0)
-    usual = (not big) and index_size == 4 and count_size == 1  # uchar int, little-endian
-    for r in range(count):
-        p = start + r * stride
-        if usual:
-            if buf[p + count_at] != k:
-                return r, lo, hi
-        elif _read_uint(buf, p + count_at, count_size, big) != k:
-            return r, lo, hi
-        q = p + index_at
+    for r in range(m):
         for j in range(k):
-            if usual:
-                v = (np.int64(buf[q]) | (np.int64(buf[q + 1]) << 8) | (np.int64(buf[q + 2]) << 16)
-                     | (np.int64(buf[q + 3]) << 24))
-            else:
-                v = _read_uint(buf, q, index_size, big)
-            if signed and index_size < 8 and v >= top:
-                v -= top << 1
+            v = np.int64(items[r, j])
             out[r * k + j] = v
-            if v < lo:
-                lo = v
-            if v > hi:
-                hi = v
-            q += index_size
+            lo = min(lo, v)
+            hi = max(hi, v)
     return -1, lo, hi

@@ -197,21 +197,19 @@ def _binary_lists(path, data, buf, pos, count, props, order, key, where):
         p += cdt.itemsize + max(k, 0) * np.dtype(vtype).itemsize
     dt = np.dtype(fields)
     fits = all(k > 0 for k in first.values()) and pos + count * dt.itemsize <= len(data)
-    if fits and key is not None and len(first) == 1 and np.dtype(props[next(iter(first))][2]).kind in "iu" \
-            and np.dtype(props[next(iter(first))][2]) != np.uint64:
-        # the usual face element (one integer list, maybe per-face scalars): one compiled pass
-        # checks every count, converts the indices and finds their range
-        i = next(iter(first))
-        pname, ctype, vtype = props[i]
-        if pname == key:
-            k = first[i]
-            out = np.empty(count * k, dtype=np.int64)
-            at = dt.fields[f"c{i}"][1]
-            bad, lo, hi = kernels.ply_fixed_lists(buf, pos, count, dt.itemsize, at, np.dtype(ctype).itemsize, k,
-                                                  at + np.dtype(ctype).itemsize, np.dtype(vtype).itemsize,
-                                                  np.dtype(vtype).kind == "i", order == ">", out)
-            if bad < 0:
-                return (k, out, (lo, hi)), pos + count * dt.itemsize
+    i = next(iter(first)) if len(first) == 1 else None
+    if fits and key is not None and i is not None and props[i][0] == key \
+            and np.dtype(props[i][2]).kind in "iu" and np.dtype(props[i][2]) != np.uint64 \
+            and np.dtype(order + props[i][1]).isnative and np.dtype(order + props[i][2]).isnative:
+        # the usual face element (one integer list, maybe per-face scalars, the machine's byte
+        # order): one compiled pass over views of the records checks every count, converts
+        # the indices and finds their range
+        block = np.frombuffer(data, dtype=dt, count=count, offset=pos)
+        k = first[i]
+        out = np.empty(count * k, dtype=np.int64)
+        bad, lo, hi = kernels.ply_fixed_lists(block[f"c{i}"], block[f"p{i}"], out)
+        if bad < 0:
+            return (k, out, (lo, hi)), pos + count * dt.itemsize
     if fits:
         block = np.frombuffer(data, dtype=dt, count=count, offset=pos)
         if all((block[f"c{i}"] == k).all() for i, k in first.items()):
