@@ -4,8 +4,10 @@ source holds exactly its output.
 The unrolled kernels are the loops of ``quadric._fit_range`` (moments summed over the points in
 order) and ``quadric._solve`` (the left-looking Cholesky with the reciprocal of each pivot, then
 the two triangular solves) written out in scalars for one degree: the same operations in the
-same order, so the same bits, without the loads, stores and index arithmetic of the loops (the
-moments in a few passes over the points, each with few enough sums to stay in registers). Regenerate after editing those loops:
+same order, without the loads, stores and index arithmetic of the loops (the moments in a few
+passes over the points, each with few enough sums to stay in registers), compiled with
+``quadric.UNROLLED_FASTMATH`` (sums reassociated, so the compiler vectorizes them over the
+points: the same values to round-off, not to the bit). Regenerate after editing those loops:
 
     python tests/_unroll_quadric.py > block.txt   # then paste between the markers in quadric.py
 """
@@ -43,7 +45,7 @@ def kernel(degree: int, name: str) -> str:
     pairs = [(a, b) for a in range(top + 1) for b in range(top + 1 - a) if a + b >= 2]
     zpairs = [(a, b) for a in range(degree + 1) for b in range(degree + 1 - a) if a + b >= 1]
     out = [
-        "@njit(cache=True)",
+        "@njit(cache=True, fastmath=UNROLLED_FASTMATH)",
         f"def {name}(xs, ys, zs, m, h, M, Z, coef):",
         f'    """The moments and the {size}-coefficient solve of the degree-{degree} fit, unrolled into scalars.',
         "",

@@ -72,8 +72,19 @@ def principal_from_form(a, b, c, t1x, t1y, t1z, t2x, t2y, t2z, nx, ny, nz):
     half = 0.5 * (a - c)
     r = np.sqrt(half * half + b * b)
     mid = 0.5 * (a + c)
-    theta = 0.5 * np.arctan2(b, half)  # angle of the k1 eigenvector from T1
-    cs, sn = np.cos(theta), np.sin(theta)
+    # the k1 eigenvector at the angle theta = atan2(b, half) / 2 from T1, its cosine and sine by
+    # the half-angle formulas (cos 2 theta = half / r, sin 2 theta = b / r), each branch taking
+    # the root that does not cancel: a quarter of the time of atan2, cos and sin, the same
+    # values to round-off, theta in (-pi/2, pi/2] as atan2 gives it (cs >= 0, sn of b's sign)
+    if not (0.0 < r < np.inf):  # umbilic (atan2(0, 0) = 0: T1), under- or overflow, NaN
+        theta = 0.5 * np.arctan2(b, half)
+        cs, sn = np.cos(theta), np.sin(theta)
+    elif half >= 0.0:
+        cs = np.sqrt((r + half) / (2.0 * r))
+        sn = b / (2.0 * r * cs)
+    else:
+        sn = np.copysign(np.sqrt((r - half) / (2.0 * r)), b)
+        cs = b / (2.0 * r * sn)
     ex, ey, ez = cs * t1x + sn * t2x, cs * t1y + sn * t2y, cs * t1z + sn * t2z
     fx, fy, fz = ny * ez - nz * ey, nz * ex - nx * ez, nx * ey - ny * ex
     return mid + r, mid - r, ex, ey, ez, fx, fy, fz
