@@ -5,6 +5,7 @@ from collections import defaultdict
 import numpy as np
 
 from curvtensor.mesh import topology
+from curvtensor.mesh.polygons import as_polygons
 
 
 def reference(faces, n):
@@ -20,6 +21,10 @@ def reference(faces, n):
     inconsistent = sum(len(u) == 2 and u[0][1] == u[1][1] for u in uses.values())
     fans = np.zeros(n, dtype=int)
     on_nm = np.zeros(n, dtype=bool)
+    on_boundary = np.zeros(n, dtype=bool)
+    for e, u in uses.items():
+        if len(u) == 1:
+            on_boundary[list(e)] = True
     for v in range(n):
         inc = [fi for fi, f in enumerate(faces) if v in f]
         parent = {fi: fi for fi in inc}
@@ -36,7 +41,7 @@ def reference(faces, n):
                 on_nm[v] = True
         fans[v] = len({find(fi) for fi in inc})
     return dict(boundary=boundary, non_manifold=non_manifold, inconsistent=inconsistent,
-                non_manifold_vertices=(fans > 1) | on_nm, unreferenced=fans == 0)
+                non_manifold_vertices=(fans > 1) | on_nm, unreferenced=fans == 0, on_boundary=on_boundary)
 
 
 def assert_matches_reference(faces, n):
@@ -47,6 +52,13 @@ def assert_matches_reference(faces, n):
     assert t.inconsistent_edges == ref["inconsistent"]
     np.testing.assert_array_equal(t.non_manifold, ref["non_manifold_vertices"])
     np.testing.assert_array_equal(t.unreferenced_vertices, ref["unreferenced"])
+    np.testing.assert_array_equal(t.on_boundary_edge, ref["on_boundary"])
+    P = as_polygons(faces, n)
+    if P.size:  # faces of one size: the scan over the vertex-to-corner index finds the same
+        indexed, _ = topology.check_indexed(None, P, n)
+        for name in ("non_manifold", "unreferenced_vertices", "on_boundary_edge", "on_non_manifold_edge",
+                     "on_inconsistent_edge"):
+            np.testing.assert_array_equal(getattr(indexed, name), getattr(t, name), err_msg=name)
     a = topology.analyse(n, faces)
     assert (a.boundary_edges, a.non_manifold_edges, a.inconsistent_edges) == (
         t.boundary_edges, t.non_manifold_edges, t.inconsistent_edges)

@@ -76,3 +76,45 @@ def test_scaling():
     c0, _ = run(TORUS, M)
     c1, _ = run(TORUS, M, scale=4.0)
     np.testing.assert_allclose(c1.k1 * 4.0, c0.k1, atol=1e-9)
+
+
+def test_gathered_operators_are_the_face_loops_to_the_bit(monkeypatch):
+    """With the topology check's corner index (what `curvature` passes on triangles) the sums
+    are gathered per vertex on every core: the same bits as the serial loop over the faces, on
+    a noisy open patch with a sliver, a zero-area face, a fin of three faces on one edge and a
+    face repeating a vertex."""
+    from curvtensor.mesh.adjacency import boundary_vertices
+    from curvtensor.mesh.topology import check_indexed
+
+    rng = np.random.default_rng(5)
+    side = 30
+    u, v = np.meshgrid(np.linspace(0, 1, side), np.linspace(0, 1, side))
+    V = np.column_stack([u.ravel(), v.ravel(), 0.3 * np.sin(3 * u.ravel()) * v.ravel()])
+    V += 0.002 * rng.normal(size=V.shape)
+    q = np.arange(side * side).reshape(side, side)[:-1, :-1].ravel()
+    F = np.vstack([np.column_stack([q, q + 1, q + side]), np.column_stack([q + 1, q + side + 1, q + side])])
+    a, b, c = F[100]
+    V[c] = 0.5 * (V[a] + V[b]) + 1e-13  # a sliver
+    V = np.vstack([V, V[5], V[7] + [0, 0, 1]])
+    n = len(V)
+    F = np.vstack([F, [[5, 6, n - 2]], [[5, 6, n - 1]], [[40, 40, 41]]])  # zero area + fin; a repeat
+    P = as_polygons(F, n)
+    N = vertex_normals(V, P)
+    topo, corners = check_indexed(V, P, n)
+    serial = meyer.operators(V, P, N)
+    gathered = meyer.operators(V, P, N, corners=corners, boundary=topo.on_boundary_edge)
+    assert serial["degenerate"].sum() >= 2 and serial["boundary"].sum() > 4 * (side - 1)
+    np.testing.assert_array_equal(topo.on_boundary_edge, boundary_vertices(n, P))
+    for name in serial:
+        np.testing.assert_array_equal(gathered[name], serial[name], err_msg=name)
+    # and `curvature` takes that path: its k1, k2 are the serial operators' to the bit
+    calls = []
+    gather = meyer._gathered_operators
+    monkeypatch.setattr(meyer, "_gathered_operators", lambda *a: calls.append(1) or gather(*a))
+    with pytest.warns(ct.MeshWarning):
+        c = ct.curvature(V, F, method="meyer")
+    assert calls == [1]
+    H, K = serial["mean"], serial["gaussian"]
+    root = np.sqrt(np.maximum(H * H - K, 0.0))
+    np.testing.assert_array_equal(c.k1, H + root)
+    np.testing.assert_array_equal(c.k2, H - root)

@@ -223,7 +223,8 @@ def _estimate(V: np.ndarray, P: Polygons, estimate, normals, options: dict):
     method then gathers through it (`taubin.estimate_indexed`: its normals, tensor and
     principal values in one pass over the vertices on every core, no accumulator), and the
     other methods' area normals likewise; ``quadric`` and ``jet`` read their neighbours through
-    it too (`curvtensor.mesh.adjacency.vertex_adjacency_indexed`). Same values to the last bit as
+    it too (`curvtensor.mesh.adjacency.vertex_adjacency_indexed`), and ``meyer`` on triangles
+    gathers its sums through it, with the check's boundary vertices. Same values to the last bit as
     the face loops, whatever the number of threads."""
     Q = _for_estimators(P)
     if not P.size or Q is not P:  # mixed polygons, or faces the methods get as fans
@@ -238,7 +239,10 @@ def _estimate(V: np.ndarray, P: Polygons, estimate, normals, options: dict):
         N, fields = taubin.estimate_indexed(V, P, corners, given)
         return topo, N, fields
     N = _normals(V, P, normals, corners)
-    from . import quadric
+    from . import meyer, quadric
+
+    if estimate is meyer.estimate and P.size == 3:  # its sums gathered through the index, its boundary the check's
+        return topo, N, meyer.estimate(V, P, N, corners=corners, boundary=topo.on_boundary_edge, **options)
 
     if estimate is quadric.estimate or estimate is quadric.estimate_jet:  # their neighbours from the index
         adjacency = vertex_adjacency_indexed(P, corners, topo.zero_area_faces)

@@ -74,6 +74,7 @@ __all__ = [
 NON_MANIFOLD_VERTEX = np.uint8(1)
 ON_INCONSISTENT_EDGE = np.uint8(2)
 ON_NON_MANIFOLD_EDGE = np.uint8(4)
+ON_BOUNDARY_EDGE = np.uint8(8)
 
 #: Buckets larger than this are analysed by sorting instead of the quadratic scans.
 _SMALL = 24
@@ -252,6 +253,7 @@ def _analyse_vertex(v, slots, lo, hi, xs, order, parent, twin, counts):
             b += 1
         mult = b - a
         if mult == 1:
+            flags |= ON_BOUNDARY_EDGE
             if v < x:
                 counts[0] += 1
             e = order[a]
@@ -427,7 +429,7 @@ def _closed_disk_local(local, d):
 
 
 @njit(cache=True, parallel=True)
-def _scan_uniform(indices, k, start, corner, unreferenced, non_manifold, on_inconsistent, on_non_manifold):
+def _scan_uniform(indices, k, start, corner, unreferenced, non_manifold, on_inconsistent, on_non_manifold, on_boundary):
     """`_scan` over a `Corners` index, chunks of vertices on every core (each vertex reads its
     own corners and writes its own flags). Returns (boundary edges, non-manifold edges,
     inconsistent edges)."""
@@ -458,6 +460,7 @@ def _scan_uniform(indices, k, start, corner, unreferenced, non_manifold, on_inco
             non_manifold[v] = (flags & NON_MANIFOLD_VERTEX) != 0
             on_inconsistent[v] = (flags & ON_INCONSISTENT_EDGE) != 0
             on_non_manifold[v] = (flags & ON_NON_MANIFOLD_EDGE) != 0
+            on_boundary[v] = (flags & ON_BOUNDARY_EDGE) != 0
     total = counts.sum(axis=0)
     return total[0], total[1], total[2]
 
@@ -640,6 +643,9 @@ class Topology:
         orientation, so their area-weighted normal is unreliable.
     on_non_manifold_edge : (n,) bool
         Vertices on an edge shared by three or more faces (a subset of ``non_manifold``).
+    on_boundary_edge : (n,) bool
+        Vertices on a boundary edge (an edge of exactly one face, faces repeating a vertex
+        ignored): `curvtensor.mesh.adjacency.boundary_vertices`, found by the same scan.
     twin : (c,) int64 or None
         ``analyse`` only: for the half-edge leaving corner ``c`` (``indices[c] -> next``), the
         corner whose half-edge is the other side of the same manifold edge; -1 on a boundary
@@ -663,6 +669,7 @@ class Topology:
     non_manifold: np.ndarray
     on_inconsistent_edge: np.ndarray
     on_non_manifold_edge: np.ndarray
+    on_boundary_edge: np.ndarray
     twin: np.ndarray | None = None
     patch: np.ndarray | None = None
     flip: np.ndarray | None = None
@@ -710,6 +717,7 @@ def _run(V, P: Polygons, n: int, wide: bool) -> tuple:
         non_manifold=(flags & NON_MANIFOLD_VERTEX) != 0,
         on_inconsistent_edge=(flags & ON_INCONSISTENT_EDGE) != 0,
         on_non_manifold_edge=(flags & ON_NON_MANIFOLD_EDGE) != 0,
+        on_boundary_edge=(flags & ON_BOUNDARY_EDGE) != 0,
     )
     return topo, face_code, start, slots, twin
 
@@ -819,9 +827,10 @@ def check_indexed(V: np.ndarray | None, P: Polygons, n: int) -> tuple[Topology, 
     _fill_uniform(P.indices, k, m, repeating, start, corner)
     unreferenced, non_manifold = np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.bool_)
     on_inconsistent, on_non_manifold = np.zeros(n, dtype=np.bool_), np.zeros(n, dtype=np.bool_)
+    on_boundary = np.zeros(n, dtype=np.bool_)
     with parallel_chunks(1, n):  # the scan's chunks of vertices, one at a time
         nb, nn, ni = _scan_uniform(
-            P.indices, k, start, corner, unreferenced, non_manifold, on_inconsistent, on_non_manifold
+            P.indices, k, start, corner, unreferenced, non_manifold, on_inconsistent, on_non_manifold, on_boundary
         )
     topo = Topology(
         n_vertices=n,
@@ -836,6 +845,7 @@ def check_indexed(V: np.ndarray | None, P: Polygons, n: int) -> tuple[Topology, 
         non_manifold=non_manifold,
         on_inconsistent_edge=on_inconsistent,
         on_non_manifold_edge=on_non_manifold,
+        on_boundary_edge=on_boundary,
     )
     return topo, Corners(start, corner)
 
