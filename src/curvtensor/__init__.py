@@ -12,21 +12,41 @@ Conventions are in ``docs/conventions.md`` and in the docstring of `curvtensor.r
 
 __version__ = "0.1.0"
 
-from . import (
-    _jit,  # noqa: F401  (first: the compiled-code cache keyed by the sources)
-    surfaces,
-)
+from . import _jit  # noqa: F401  (first: the compiled-code cache keyed by the sources)
 from .errors import MeshError, MeshWarning
 from .estimators import METHODS, curvature
-from .io import interop, volume
 from .io.files import load, load_result, save
 from .mesh import topology
 from .mesh.polygons import Polygons, as_polygons
 from .mesh.topology import orient
 from .result import Curvature, Reason
-from .smoothing import smooth
 from .studies.accuracy import curvature_errors, direction_error, relative_error, tensor_error
-from . import stream  # noqa: E402  (meshes larger than memory; imports nothing more)
+
+# Imported on first use (PEP 562), so that a command's start (`curvtensor compute`) does not
+# pay for what it does not use: the test surfaces, smoothing (scipy.sparse), streaming, volumes.
+_LAZY = {
+    "surfaces": ("curvtensor.surfaces", None),
+    "stream": ("curvtensor.stream", None),
+    "interop": ("curvtensor.io.interop", None),
+    "volume": ("curvtensor.io.volume", None),
+    "smooth": ("curvtensor.smoothing", "smooth"),
+}
+
+
+def __getattr__(name: str):
+    if name not in _LAZY:
+        raise AttributeError(f"module 'curvtensor' has no attribute {name!r}")
+    import importlib
+
+    module, attribute = _LAZY[name]
+    value = importlib.import_module(module)
+    value = getattr(value, attribute) if attribute else value
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
 
 __all__ = [
     "curvature",

@@ -34,10 +34,14 @@ from __future__ import annotations
 
 from numbers import Integral, Real
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import scipy.sparse as sp
 
 from .mesh.polygons import Polygons, as_polygons, as_vertices, repeats_a_vertex, undirected_edges
+
+if TYPE_CHECKING:  # scipy.sparse is imported where an operator is built: the command line's
+    import scipy.sparse as sp  # start (`curvtensor compute`) does not pay for it
 
 __all__ = [
     "WEIGHTS",
@@ -258,6 +262,8 @@ def laplacian_operator(vertices, faces, *, weights: str = "uniform", boundary: s
 def _operator(vertices, faces, weights: str, boundary: str):
     """`laplacian_operator` and the mesh's undirected edges ``(a, b)`` (e,) int64 it was built
     from (faces repeating a vertex left out), for `smooth`'s holding rule."""
+    import scipy.sparse as sp
+
     weights = _choice(weights, WEIGHTS, "weights")
     boundary = _choice(boundary, BOUNDARY, "boundary")
     v = as_vertices(vertices)
@@ -406,6 +412,8 @@ def smooth(
     >>> smooth(v, f, iterations=2).shape
     (4, 3)
     """
+    import scipy.sparse as sp
+
     iterations = _iterations(iterations)
     lam, mu = taubin_parameters(lam, mu, kpb)
     op, a, b = _operator(vertices, faces, weights, boundary)
@@ -433,6 +441,8 @@ def _apply_holding(op: sp.csr_matrix, v: np.ndarray, a: np.ndarray, b: np.ndarra
     slowly and steadily (a tube of 4-8 vertices around: its radial mode has k of about 0.1-0.3,
     f(k) of 0.9-1.0 per iteration).
     """
+    import scipy.sparse as sp
+
     n = len(v)
     ends = np.concatenate([a, b])
     count = np.maximum(np.bincount(ends, minlength=n), 1)

@@ -221,3 +221,13 @@ def ply_fixed_lists(counts, items, out):
             lo = min(lo, v)
             hi = max(hi, v)
     return -1, lo, hi
+
+
+@numba.njit(cache=True, nogil=True)
+def copy_rows(dst, src, lo):
+    """``dst[:] = src[lo:lo + len(dst)]`` for 2-D integer arrays of any layout and types (a
+    binary PLY's face records: the strided int32 field of a structured block), converting in
+    one pass where numpy's assignment casts into a temporary first."""
+    for r in range(dst.shape[0]):
+        for j in range(dst.shape[1]):
+            dst[r, j] = src[lo + r, j]

@@ -382,14 +382,18 @@ def write(f, vertices: np.ndarray, P, fields: dict, *, comment: str = "written b
             f.write(memoryview(part).cast("B"))
     cdt = "<i4" if big else "u1"
     if P.size:
-        k, csz = P.size, np.dtype(cdt).itemsize
+        k = P.size
         F = P.as_array()
-        block = np.empty((min(m, step), csz + 4 * k), dtype=np.uint8)  # count, then k int32, per row
-        block[:, :csz] = np.array([k], dtype=cdt).view(np.uint8)
+        block = np.empty(min(m, step), dtype=[("count", cdt), ("index", "<i4", (k,))])  # packed records
+        block["count"] = k
+        native = block["index"].dtype.isnative
         for lo in range(0, m, step):
             part = block[: min(step, m - lo)]
-            part[:, csz:] = F[lo : lo + len(part)].astype("<i4").view(np.uint8)
-            f.write(memoryview(part).cast("B"))
+            if native:
+                kernels.copy_rows(part["index"], F, lo)
+            else:
+                part["index"] = F[lo : lo + len(part)]
+            f.write(memoryview(part.view(np.uint8)).cast("B"))
         return
     csz = np.dtype(cdt).itemsize
     out = np.empty(m * csz + 4 * len(P.indices), dtype=np.uint8)
