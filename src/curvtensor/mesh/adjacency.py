@@ -274,7 +274,7 @@ def _gather_indexed(indices, k, start, corner, skip, bound, mark, wide, sizes):
             first = pos = bound[i]
             own[i] = i
             for p in range(start[i], start[i + 1]):
-                f = corner[p] // k
+                f = corner[p] // 3 if k == 3 else corner[p] // k  # a constant divisor: no division instruction
                 if skip[f]:
                     continue
                 for c in range(f * k, f * k + k):

@@ -115,9 +115,19 @@ def area_normal(vertices, indices, k, corner, lo, hi):
     the faces' vector areas, added in face order — the same sum, to the last bit, as
     `vertex_normals`' loop over the faces. Zero where the sum is zero."""
     sx = sy = sz = 0.0
+    if k == 3:  # written out: half the time of `vector_area`'s loops (the index has no face repeating a vertex)
+        for p in range(lo, hi):
+            s = corner[p] - corner[p] % 3
+            a, b, c = indices[s], indices[s + 1], indices[s + 2]
+            ux, uy, uz = vertices[b, 0] - vertices[a, 0], vertices[b, 1] - vertices[a, 1], vertices[b, 2] - vertices[a, 2]
+            vx, vy, vz = vertices[c, 0] - vertices[a, 0], vertices[c, 1] - vertices[a, 1], vertices[c, 2] - vertices[a, 2]
+            sx += 0.5 * (uy * vz - uz * vy)
+            sy += 0.5 * (uz * vx - ux * vz)
+            sz += 0.5 * (ux * vy - uy * vx)
+        return normalized(sx, sy, sz)
     for p in range(lo, hi):
         c = corner[p]
-        s = c - c % 3 if k == 3 else c - c % k
+        s = c - c % k
         ax, ay, az = vector_area(vertices, indices, s, s + k)
         sx += ax
         sy += ay
