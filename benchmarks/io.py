@@ -10,7 +10,8 @@ Prints, each as the fastest of a few interleaved runs (the machine may be shared
   PLY's save onto an existing file of the same size (the file system frees the old one's blocks);
 * ``curvtensor compute big.ply -o out.ply`` end to end (a fresh process, as a user runs it)
   against ``ct.curvature`` in process (target <= 4), and the command's peak resident memory
-  from ``/usr/bin/time -v`` against 150 MB + 400 bytes per vertex.
+  from ``/usr/bin/time -v`` against 150 MB + 400 bytes per vertex; beside it, the time of a
+  process that does nothing but import numba and call one cached kernel (numba's fixed start).
 
 Run: ``python benchmarks/io.py [n_vertices]`` (default 1,000,000).
 """
@@ -66,6 +67,40 @@ def compute_end_to_end(src: Path, out: Path, pycache: Path) -> tuple[float, floa
         raise SystemExit(f"curvtensor compute failed: {run.stderr.strip()}")
     peak = re.search(r"Maximum resident set size \(kbytes\): (\d+)", run.stderr)
     return seconds, int(peak.group(1)) / 1024 if peak else None
+
+
+_FLOOR = """import os
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def total(a):
+    s = 0.0
+    for x in a:
+        s += x
+    return s
+
+
+total(np.ones(3))
+os._exit(0)
+"""
+
+
+def numba_floor(folder: Path, pycache: Path) -> float:
+    """Seconds of a fresh process that imports numpy and numba and calls one cached kernel (the
+    fixed start of any program whose compiled code is numba's: importing it, and its first use,
+    which registers its typing and imports ``scipy.linalg``), fastest of 5 after a first run."""
+    script = folder / "floor.py"
+    script.write_text(_FLOOR)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPYCACHEPREFIX"] = str(pycache)
+    times = []
+    for _ in range(6):
+        start = time.perf_counter()
+        subprocess.run([sys.executable, str(script)], check=True, env=env, cwd=folder)
+        times.append(time.perf_counter() - start)
+    return min(times[1:])
 
 
 def mixed_load(tmp: Path, V: np.ndarray, F: np.ndarray, trimesh) -> None:
@@ -143,8 +178,11 @@ def main(n_vertices: int = 1_000_000) -> None:
         runs = [compute_end_to_end(ply, tmp / "out.ply", tmp / "pycache") for _ in range(3)]
         seconds = min(r[0] for r in runs)
         peak = min((r[1] for r in runs if r[1] is not None), default=None)
+        floor = numba_floor(tmp, tmp / "pycache")
         print(f"\ncurvtensor compute big.ply -o out.ply: {seconds:.2f} s end to end, ct.curvature in process "
               f"{t:.2f} s: ratio {seconds / t:.1f} (target <= 4)")
+        print(f"  a process that only imports numba and calls one cached kernel: {floor:.2f} s = "
+              f"{floor / t:.1f} x ct.curvature; the rest of the command {seconds - floor:.2f} s = {(seconds - floor) / t:.1f} x")
         if peak is not None:
             budget = 150 + 400 * n / 2**20
             print(f"  peak resident memory {peak:.0f} MB = {(peak - 150) * 2**20 / n:.0f} B/vertex above 150 MB "

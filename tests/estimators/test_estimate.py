@@ -37,6 +37,19 @@ def test_bad_options_name_the_method_and_the_option():
         ct.curvature(s.vertices, s.faces, method="quadric", rings=0)
 
 
+def test_every_method_exposes_only_its_user_options():
+    """The options a method takes are the keyword-only parameters of its registered estimate:
+    what the batch compares to decide that an output was made with other settings. Internal
+    inputs (corner indices, boundary masks) must not appear there."""
+    from curvtensor.estimators.registry import resolve_options
+
+    expected = {"taubin": {}, "taubin-lsq": {"ridge": 0.0}, "chen-schmitt": {}, "rusinkiewicz": {}, "meyer": {},
+                "quadric": {"rings": 2, "degree": 2}, "jet": {"rings": 2, "degree": 4}}  # fmt: skip
+    for method, options in expected.items():
+        assert resolve_options(method) == options, method
+    assert set(resolve_options("corrected")) == {"radius", "field", "mean"}
+
+
 def test_method_reasons_and_flags():
     s = surfaces.saddle(9)
     with pytest.warns(ct.MeshWarning):

@@ -242,7 +242,7 @@ def _estimate(V: np.ndarray, P: Polygons, estimate, normals, options: dict):
     from . import meyer, quadric
 
     if estimate is meyer.estimate and P.size == 3:  # its sums gathered through the index, its boundary the check's
-        return topo, N, meyer.estimate(V, P, N, corners=corners, boundary=topo.on_boundary_edge, **options)
+        return topo, N, meyer.estimate_indexed(V, P, N, corners, topo.on_boundary_edge, **options)
 
     if estimate is quadric.estimate or estimate is quadric.estimate_jet:  # their neighbours from the index
         adjacency = vertex_adjacency_indexed(P, corners, topo.zero_area_faces)

@@ -37,7 +37,7 @@ from ..mesh.polygons import Polygons, repeats_a_vertex
 from ..mesh.topology import Corners, parallel_chunks
 from ..result import Reason
 
-__all__ = ["estimate", "operators", "corner_areas", "SLIVER"]
+__all__ = ["estimate", "estimate_indexed", "operators", "corner_areas", "SLIVER"]
 
 
 @njit(cache=True, inline="always")
@@ -237,10 +237,8 @@ def operators(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, *, 
     }  # fmt: skip
 
 
-def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, *, corners: Corners | None = None,
-             boundary: np.ndarray | None = None) -> dict:  # fmt: skip
-    """Meyer et al.'s ``k1, k2`` from the mixed-area mean and Gaussian curvature (``corners``,
-    ``boundary``: see `operators`).
+def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray) -> dict:
+    """Meyer et al.'s ``k1, k2`` from the mixed-area mean and Gaussian curvature.
 
     Returns
     -------
@@ -252,6 +250,14 @@ def estimate(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, *, c
         `SLIVER`). Where ``H^2 < K_G`` the root is clamped to zero (``k1 = k2 = H``) and
         ``flags["clamped"]`` (n,) bool is True.
     """
+    return estimate_indexed(vertices, polygons, normals, None, None)
+
+
+def estimate_indexed(vertices: np.ndarray, polygons: Polygons, normals: np.ndarray, corners: Corners | None,
+                     boundary: np.ndarray | None) -> dict:  # fmt: skip
+    """`estimate` with the topology check's corner index and boundary vertices at hand (see
+    `operators`; None for either: computed here), as `curvtensor.curvature` calls it on
+    triangles."""
     ops = operators(vertices, polygons, normals, corners=corners, boundary=boundary)
     H, K = ops["mean"], ops["gaussian"]
     root = np.sqrt(np.maximum(H * H - K, 0.0))
