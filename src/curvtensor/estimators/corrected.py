@@ -88,10 +88,10 @@ Boundary vertices sum over their one-sided ball (no special case).
 from __future__ import annotations
 
 import numpy as np
-from numba import get_num_threads, njit, prange
+from numba import get_num_threads, get_thread_id, njit, prange
 
-from ..mesh.adjacency import faces_by_vertex
-from ..mesh.normals import face_vector_areas
+from ..mesh.adjacency import _drop_zero_area, faces_by_vertex
+from ..mesh.kernels import SMALL_FACE
 from ..mesh.polygons import Polygons, repeats_a_vertex
 from ..mesh.topology import parallel_chunks
 from ..result import Reason
@@ -252,11 +252,12 @@ def _face_measures(points, normals, triangles, mu, muXY):
 @njit(cache=True, parallel=True)
 def _ball_values(points, normals, triangles, out):
     # the 9 values the estimate sums: mu0, mu1, the symmetric part of muXY (xx, yy, zz, xy, xz,
-    # yz) and the area
+    # yz) and the area (the first 8 when out has 8 columns)
     for f in prange(triangles.shape[0]):
         _, mu0, mu1, _, M = _triangle_measures(points, normals, triangles, f)
-        x, y, z = _vector_area(points, triangles, f)
-        out[f, 8] = np.sqrt(x * x + y * y + z * z)
+        if out.shape[1] > 8:  # the area, for a first pass (which finds the balls holding none)
+            x, y, z = _vector_area(points, triangles, f)
+            out[f, 8] = np.sqrt(x * x + y * y + z * z)
         out[f, 0], out[f, 1] = mu0, mu1
         out[f, 2], out[f, 3], out[f, 4] = M[0], M[4], M[8]
         out[f, 5], out[f, 6], out[f, 7] = 0.5 * (M[1] + M[3]), 0.5 * (M[2] + M[6]), 0.5 * (M[5] + M[7])
@@ -269,6 +270,13 @@ def _vector_area(points, triangles, f):
     e1x, e1y, e1z = points[b, 0] - points[a, 0], points[b, 1] - points[a, 1], points[b, 2] - points[a, 2]
     e2x, e2y, e2z = points[c, 0] - points[a, 0], points[c, 1] - points[a, 1], points[c, 2] - points[a, 2]
     return 0.5 * (e1y * e2z - e1z * e2y), 0.5 * (e1z * e2x - e1x * e2z), 0.5 * (e1x * e2y - e1y * e2x)
+
+
+@njit(cache=True, parallel=True)
+def _nonzero_rows(vector_area, out):
+    # out[f]: face f has a non-zero vector area
+    for f in prange(out.shape[0]):
+        out[f] = vector_area[f, 0] != 0.0 or vector_area[f, 1] != 0.0 or vector_area[f, 2] != 0.0
 
 
 @njit(cache=True, parallel=True)
@@ -381,97 +389,215 @@ def _inside_count(points, triangles, f, cx, cy, cz, r2):
 
 
 @njit(cache=True, inline="always")
-def _walk(points, triangles, offsets, faces_of, r2, m, v, seen_vertex, inside_vertex, seen_face, queue, ent_face, ent_count):
+def _none_inside(points, triangles, f, corner, m, cx, cy, cz, r2):
+    """True when no centroid of the subdivision of triangle f lies inside the ball (f with
+    one corner, ``corner``, inside): a cheaper test than `_inside_count` for most such faces,
+    False where it cannot tell.
+
+    The centroids' barycentric weights are all at least ``1 / (3 m)``: they lie in the triangle
+    of the three with weights ``(3 m - 2, 1, 1) / (3 m)`` ((10, 1, 1) / 12 for ``m = 4``), h_a
+    next to the inside corner a and h_b, h_q. When the
+    plane through h_a normal to it leaves the three beyond, with h_a outside the ball, so do all
+    the centroids (their distance exceeds the radius by a margin of 5e-7 of it, far above the
+    round-off of this test and of `_inside_count` for corners within 100 radii of the centre:
+    farther ones are left to `_inside_count`); then `_inside_count` would return 0 as well."""
+    i0, i1, i2 = triangles[f, corner], triangles[f, (corner + 1) % 3], triangles[f, (corner + 2) % 3]
+    ax, ay, az = points[i0, 0] - cx, points[i0, 1] - cy, points[i0, 2] - cz
+    bx, by, bz = points[i1, 0] - cx, points[i1, 1] - cy, points[i1, 2] - cz
+    qx, qy, qz = points[i2, 0] - cx, points[i2, 1] - cy, points[i2, 2] - cz
+    far = 1e4 * r2
+    if not (bx * bx + by * by + bz * bz <= far and qx * qx + qy * qy + qz * qz <= far):
+        return False  # (a is inside)
+    e = 3.0 * m - 2.0
+    hx, hy, hz = e * ax + bx + qx, e * ay + by + qy, e * az + bz + qz  # 3 m h_a
+    ux, uy, uz = ax + e * bx + qx, ay + e * by + qy, az + e * bz + qz  # 3 m h_b
+    wx, wy, wz = ax + bx + e * qx, ay + by + e * qy, az + bz + e * qz  # 3 m h_q
+    hh = hx * hx + hy * hy + hz * hz
+    R2 = 9.0 * m * m * r2 * (1.0 + 1e-6)
+    if not hh > R2:
+        return False
+    du = ux * hx + uy * hy + uz * hz
+    dw = wx * hx + wy * hy + wz * hz
+    return du > 0.0 and dw > 0.0 and du * du > R2 * hh and dw * dw > R2 * hh
+
+
+@njit(cache=True, inline="always")
+def _walk(points, triangles, offsets, faces_of, r2, m, shift, v, stamp, mark, seen_face, queue, ent):
     """The faces of the ball of centre ``v`` with a part inside, in walk order: writes
-    ``ent_face[:k]`` and ``ent_count[:k]`` (centroids of the subdivision inside; ``m * m`` for a
-    face with its three corners inside: the ball is convex) and returns ``k``. The marks are
-    ``v`` for what this walk has seen."""
+    ``ent[:k]`` and returns ``k``, an entry ``f << shift | (count - 1)`` with ``count`` the
+    centroids of the subdivision inside (``m * m`` for a face with its three corners inside: the
+    ball is convex). The marks are this walk's ``stamp``: ``mark[u] == stamp`` for a vertex
+    found inside, ``-2 - stamp`` for one found outside, ``seen_face[f] == stamp``."""
     cx, cy, cz = points[v, 0], points[v, 1], points[v, 2]
     full = m * m
+    outside = -2 - stamp
     head, tail, k = 0, 1, 0
     queue[0] = v
-    seen_vertex[v] = v
-    inside_vertex[v] = v
+    mark[v] = stamp
     while head < tail:
         w = queue[head]
         head += 1
         for p in range(offsets[w], offsets[w + 1]):
             f = faces_of[p]
-            if seen_face[f] == v:
+            if seen_face[f] == stamp:
                 continue
-            seen_face[f] = v
+            seen_face[f] = stamp
             corners_inside = 0
+            corner = 0  # (one inside)
             for c in range(3):
                 u = triangles[f, c]
-                if seen_vertex[u] != v:
-                    seen_vertex[u] = v
+                mk = mark[u]
+                if mk == stamp:
+                    corners_inside += 1
+                    corner = c
+                elif mk != outside:
                     dx, dy, dz = points[u, 0] - cx, points[u, 1] - cy, points[u, 2] - cz
                     if dx * dx + dy * dy + dz * dz <= r2:
-                        inside_vertex[u] = v
+                        mark[u] = stamp
                         queue[tail] = u
                         tail += 1
-                if inside_vertex[u] == v:
-                    corners_inside += 1
-            count = full if corners_inside == 3 else _inside_count(points, triangles, f, cx, cy, cz, r2)
+                        corners_inside += 1
+                        corner = c
+                    else:
+                        mark[u] = outside
+            if corners_inside == 3:
+                count = full
+            elif corners_inside == 1 and _none_inside(points, triangles, f, corner, m, cx, cy, cz, r2):
+                count = 0
+            else:
+                count = _inside_count(points, triangles, f, cx, cy, cz, r2)
             if count > 0:
-                ent_face[k] = f
-                ent_count[k] = count
+                ent[k] = (f << shift) | (count - 1)
                 k += 1
     return k
 
 
 @njit(cache=True, inline="always")
-def _add(values, ent_face, ent_count, lo, hi, full, out, row):
-    for e in range(lo, hi):
-        f = ent_face[e]
-        share = ent_count[e] / full
-        for q in range(values.shape[1]):
-            out[row, q] += share * values[f, q]
+def _add(values, ent, lo, hi, full, shift, out, row):
+    # row += share * values[f] over the entries ent[lo:hi], in their order (in registers for the
+    # 4, 8 and 9 columns the estimate sums: the same operations, the same bits)
+    low = (1 << shift) - 1
+    k = values.shape[1]
+    if k == 4:
+        s0 = s1 = s2 = s3 = 0.0
+        for e in range(lo, hi):
+            x = ent[e]
+            f = x >> shift
+            share = ((x & low) + 1) / full
+            s0 += share * values[f, 0]
+            s1 += share * values[f, 1]
+            s2 += share * values[f, 2]
+            s3 += share * values[f, 3]
+        out[row, 0] += s0
+        out[row, 1] += s1
+        out[row, 2] += s2
+        out[row, 3] += s3
+    elif k == 8:
+        s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = 0.0
+        for e in range(lo, hi):
+            x = ent[e]
+            f = x >> shift
+            share = ((x & low) + 1) / full
+            s0 += share * values[f, 0]
+            s1 += share * values[f, 1]
+            s2 += share * values[f, 2]
+            s3 += share * values[f, 3]
+            s4 += share * values[f, 4]
+            s5 += share * values[f, 5]
+            s6 += share * values[f, 6]
+            s7 += share * values[f, 7]
+        out[row, 0] += s0
+        out[row, 1] += s1
+        out[row, 2] += s2
+        out[row, 3] += s3
+        out[row, 4] += s4
+        out[row, 5] += s5
+        out[row, 6] += s6
+        out[row, 7] += s7
+    elif k == 9:
+        s0 = s1 = s2 = s3 = s4 = s5 = s6 = s7 = s8 = 0.0
+        for e in range(lo, hi):
+            x = ent[e]
+            f = x >> shift
+            share = ((x & low) + 1) / full
+            s0 += share * values[f, 0]
+            s1 += share * values[f, 1]
+            s2 += share * values[f, 2]
+            s3 += share * values[f, 3]
+            s4 += share * values[f, 4]
+            s5 += share * values[f, 5]
+            s6 += share * values[f, 6]
+            s7 += share * values[f, 7]
+            s8 += share * values[f, 8]
+        out[row, 0] += s0
+        out[row, 1] += s1
+        out[row, 2] += s2
+        out[row, 3] += s3
+        out[row, 4] += s4
+        out[row, 5] += s5
+        out[row, 6] += s6
+        out[row, 7] += s7
+        out[row, 8] += s8
+    else:
+        for e in range(lo, hi):
+            x = ent[e]
+            f = x >> shift
+            share = ((x & low) + 1) / full
+            for q in range(k):
+                out[row, q] += share * values[f, q]
 
 
 @njit(cache=True, parallel=True)
-def _ball_pass(points, triangles, offsets, faces_of, values, centres, r2, m, rows_per_chunk, out, mode, start, length, buf_face, buf_count, per_centre):
+def _ball_pass(points, triangles, offsets, faces_of, values, centres, r2, m, shift, rows_per_chunk, out, mode, start, length, buf, per_centre, stamp0, mark, seen_face, queue, ent):
     """One pass of ball sums: row ``i`` of ``out`` over the ball of squared radius ``r2[i]``
     around point ``centres[i]``, by chunks of ``rows_per_chunk`` rows handed to whichever thread
-    is free (each chunk has its own marks and scratch, stamped with the centre so that they need
-    no reset, and writes only its own rows of ``out``, ``start``, ``length`` and its own part
-    ``[lo * per_centre, hi * per_centre)`` of the buffer).
+    is free. Each thread walks with its own row of the scratch (``mark``, ``seen_face``,
+    ``queue``, ``ent``), the marks stamped ``stamp0 + i`` so that they need no reset, from
+    pass to pass either; a chunk writes only its own rows of ``out``, ``start``, ``length`` and
+    its own part ``[lo * per_centre, hi * per_centre)`` of the buffer.
 
-    mode 0: walk every ball; 1: walk, and keep each ball's faces and counts in the buffer while
-    the chunk's part has room (``start[i] = -1`` for the balls that did not fit); 2: sum the
-    kept balls from the buffer, walk the others. The sums are the same in every mode and on any
+    mode 0: walk every ball; 1: walk, and keep each ball's entries in the buffer while the
+    chunk's part has room (``start[i] = -1`` for the balls that did not fit); 2: sum the kept
+    balls from the buffer, walk the others. The sums are the same in every mode and on any
     thread, to the bit: the kept lists are the walks' own, in their order."""
     n = points.shape[0]
     t = triangles.shape[0]
     rows = centres.shape[0]
     full = m * m
+    threads = mark.shape[0]
     n_chunks = (rows + rows_per_chunk - 1) // rows_per_chunk
     for chunk in prange(n_chunks):
         lo = chunk * rows_per_chunk
         hi = min(rows, lo + rows_per_chunk)
         pos = lo * per_centre
         end = hi * per_centre
-        seen_vertex = np.full(n, -1, dtype=np.int64)
-        inside_vertex = np.full(n, -1, dtype=np.int64)
-        seen_face = np.full(t, -1, dtype=np.int64)
-        queue = np.empty(n, dtype=np.int64)
-        ent_face = np.empty(t, dtype=np.int64)
-        ent_count = np.empty(t, dtype=np.uint8)
+        tid = get_thread_id()
+        if tid < threads:
+            own_mark, own_face, own_queue, own_ent = mark[tid], seen_face[tid], queue[tid], ent[tid]
+        else:  # not expected: scratch of its own
+            own_mark, own_face = np.full(n, -1, dtype=np.int64), np.full(t, -1, dtype=np.int64)
+            own_queue, own_ent = np.empty(n, dtype=np.int64), np.empty(t, dtype=np.int64)
         for i in range(lo, hi):
             if mode == 2 and start[i] >= 0:
-                _add(values, buf_face, buf_count, start[i], start[i] + length[i], full, out, i)
+                _add(values, buf, start[i], start[i] + length[i], full, shift, out, i)
                 continue
-            k = _walk(points, triangles, offsets, faces_of, r2[i], m, centres[i], seen_vertex, inside_vertex, seen_face, queue, ent_face, ent_count)
-            _add(values, ent_face, ent_count, 0, k, full, out, i)
+            k = _walk(points, triangles, offsets, faces_of, r2[i], m, shift, centres[i], stamp0 + i, own_mark, own_face, own_queue, own_ent)
+            _add(values, own_ent, 0, k, full, shift, out, i)
             if mode == 1:
                 if pos + k <= end:
                     start[i], length[i] = pos, k
                     for e in range(k):
-                        buf_face[pos + e] = ent_face[e]
-                        buf_count[pos + e] = ent_count[e]
+                        buf[pos + e] = own_ent[e]
                     pos += k
                 else:
                     start[i], length[i] = -1, 0
+
+
+@njit(cache=True)
+def _scratch(threads, n, t):
+    # each thread's marks (never equal to a stamp: stamps are >= 0, -2 - stamp <= -2), queue and entries
+    return (np.full((threads, n), -1, dtype=np.int64), np.full((threads, t), -1, dtype=np.int64),
+            np.empty((threads, n), dtype=np.int64), np.empty((threads, t), dtype=np.int64))  # fmt: skip
 
 
 @njit(cache=True, parallel=True)
@@ -485,13 +611,15 @@ def _star_sums(values, offsets, faces_of, centres, out):
 
 
 #: With ``field="ball"`` the second pass reuses the first pass's list of (face, share) of each
-#: ball, kept in a buffer of this many entries (5 bytes each) per vertex; the balls that do not
-#: fit are walked again.
-KEPT_PER_VERTEX = 48
+#: ball, kept in a buffer of this many entries (4 bytes each: the face and the count of
+#: centroids inside in one integer) per vertex; the balls that do not fit are walked again.
+KEPT_PER_VERTEX = 60
 
+#: Bits of a kept entry that hold its count of centroids inside, less one (1 to 16).
+_SHIFT = int(SUBDIVISION * SUBDIVISION - 1).bit_length()
 
 #: Chunks of centres per thread in the ball passes (a thread takes the next chunk when it is
-#: done, so a thread slowed by other work takes fewer; each chunk has marks as large as the mesh).
+#: done, so a thread slowed by other work takes fewer).
 _CHUNKS_PER_THREAD = 4
 
 #: Faces or vertices per chunk of the per-face and per-vertex kernels.
@@ -508,21 +636,26 @@ class _Balls:
     apex) take, in this call and the next, a third of each of their faces (their barycentric
     cell) instead; linear, where a ball grown to hold a centroid would cover most of such a fan."""
 
-    def __init__(self, points, triangles, radius, n_centres, *, keep, star=False):
+    def __init__(self, points, triangles, radius, n_centres, *, keep, star=False, fan=None):
         self.points = np.ascontiguousarray(points, dtype=np.float64)
         self.triangles = np.ascontiguousarray(triangles, dtype=np.int64)
-        self.offsets, self.faces_of = faces_by_vertex(Polygons(None, self.triangles.reshape(-1), 3), len(points))
+        if fan is None:
+            fan = faces_by_vertex(Polygons(None, self.triangles.reshape(-1), 3), len(points))
+        self.offsets, self.faces_of = fan
         self.keep, self.star = keep, star
         self.main = self._group(np.arange(int(n_centres), dtype=np.int64), np.full(int(n_centres), float(radius) ** 2))
         self.empty = None
+        self.scratch = None
+        self.stamp = 0
 
     def _group(self, centres, r2):
-        per = KEPT_PER_VERTEX if self.keep else 0
-        dtype = np.int32 if len(self.triangles) < 2**31 else np.int64
+        narrow = len(self.triangles) << _SHIFT <= 2**32
+        # 4 bytes an entry; twice as wide for more than 2**28 faces, then half as many
+        per = (KEPT_PER_VERTEX if narrow else KEPT_PER_VERTEX // 2) if self.keep else 0
         return {
             "centres": centres, "r2": r2, "walked": False, "start": np.full(len(centres), -1, dtype=np.int64),
             "length": np.zeros(len(centres), dtype=np.int64), "per": per,
-            "buf_face": np.empty(len(centres) * per, dtype=dtype), "buf_count": np.empty(len(centres) * per, dtype=np.uint8),
+            "buf": np.empty(len(centres) * per, dtype=np.uint32 if narrow else np.int64),
         }  # fmt: skip
 
     def _sums(self, g, values):
@@ -531,10 +664,15 @@ class _Balls:
             return out
         mode = 2 if g["walked"] else (1 if g["per"] else 0)
         with parallel_chunks(1, len(out)):  # chunks of centres, one at a time
+            threads = get_num_threads()
+            if self.scratch is None or self.scratch[0].shape[0] < threads:
+                self.scratch = _scratch(threads, len(self.points), len(self.triangles))
             _ball_pass(
-                self.points, self.triangles, self.offsets, self.faces_of, values, g["centres"], g["r2"], SUBDIVISION,
-                -(-len(out) // (_CHUNKS_PER_THREAD * get_num_threads())), out, mode, g["start"], g["length"], g["buf_face"], g["buf_count"], g["per"],
+                self.points, self.triangles, self.offsets, self.faces_of, values, g["centres"], g["r2"], SUBDIVISION, _SHIFT,
+                -(-len(out) // (_CHUNKS_PER_THREAD * threads)), out, mode, g["start"], g["length"], g["buf"], g["per"],
+                self.stamp, *self.scratch,
             )  # fmt: skip
+        self.stamp += len(out)
         g["walked"] = g["walked"] or mode == 1
         return out
 
@@ -709,14 +847,86 @@ def default_radius(vertices: np.ndarray, polygons: Polygons) -> float:
     marching-cubes surfaces the two differ by less than 1 %, on scanned meshes by 1-3 %, on a
     level-3 icosphere by 4 % (its median falls between two classes of edge lengths; see
     docs/methods.md). Linear time: a counting sort of the edges by vertex and a quickselect."""
-    weighty = np.any(face_vector_areas(vertices, polygons) != 0, axis=1)
-    if not weighty.any():
+    return _default_radius(vertices, polygons)
+
+
+def _default_radius(vertices, polygons, fan=None, weighty=None):
+    """`default_radius`; ``fan``: the faces of every vertex (`faces_by_vertex`) of ``polygons``
+    when they are triangles and the caller has them (the ball sums need them too), read instead
+    of a counting sort of the edges: the same edges, lengths and weights, in the same order;
+    ``weighty``: their faces of non-zero vector area, when the caller has them."""
+    P = polygons
+    V = np.ascontiguousarray(vertices, dtype=np.float64)
+    keep = weighty
+    if keep is None:  # the faces of non-zero vector area (`face_vector_areas`' non-zero rows: none repeats a vertex)
+        keep = np.ones(P.n_faces, dtype=np.bool_) if 0 < P.size <= SMALL_FACE else ~repeats_a_vertex(P)
+        _drop_zero_area(V, P.kernel_offsets, P.indices, P.size, P.n_faces, keep)
+    if not keep.any():
         raise ValueError("radius: every face has zero area; there is no edge length to scale a default radius")
-    keep = weighty & ~repeats_a_vertex(polygons)
-    lengths = np.empty(2 * len(polygons.indices))
-    weights = np.empty(2 * len(polygons.indices))
-    k = _edge_ends(np.ascontiguousarray(vertices, dtype=np.float64), polygons.offsets, polygons.indices, keep, lengths, weights)
+    lengths = np.empty(2 * len(P.indices))
+    weights = np.empty(2 * len(P.indices))
+    if fan is not None and P.size == 3:
+        offsets, faces_of = fan
+        wide = np.empty(2 * len(faces_of), dtype=np.int64)
+        degree = np.empty(len(V), dtype=np.int64)
+        _triangle_neighbours(P.indices.reshape(-1, 3), offsets, faces_of, keep, wide, degree)
+        k = _triangle_edge_ends(V, offsets, wide, degree, lengths, weights)
+    else:
+        k = _edge_ends(V, P.offsets, P.indices, keep, lengths, weights)
     return DEFAULT_RADIUS_EDGES * float(_weighted_median(lengths[:k], weights[:k]))
+
+
+@njit(cache=True, parallel=True)
+def _triangle_neighbours(triangles, offsets, faces_of, keep, wide, degree):
+    """The distinct vertices sharing a kept triangle with ``v``, sorted, to
+    ``wide[2 offsets[v]:2 offsets[v] + degree[v]]`` (the lists `_edge_ends` sorts)."""
+    for v in prange(degree.shape[0]):
+        lo = 2 * offsets[v]
+        d = 0
+        few = offsets[v + 1] - offsets[v] <= 8  # the common valences: repeats dropped as they come
+        for p in range(offsets[v], offsets[v + 1]):
+            f = faces_of[p]
+            if keep[f]:
+                for c in range(3):
+                    u = triangles[f, c]
+                    if u == v:
+                        continue
+                    if few:
+                        j = lo
+                        while j < lo + d and wide[j] != u:
+                            j += 1
+                        if j < lo + d:
+                            continue
+                    wide[lo + d] = u
+                    d += 1
+        if few:  # distinct already: sorted by insertion (no slice: no reference counting)
+            for j in range(lo + 1, lo + d):
+                x = wide[j]
+                q = j - 1
+                while q >= lo and wide[q] > x:
+                    wide[q + 1] = wide[q]
+                    q -= 1
+                wide[q + 1] = x
+            degree[v] = d
+        else:
+            degree[v] = _sorted_unique(wide[lo:lo + d])
+
+
+@njit(cache=True, parallel=True)
+def _triangle_edge_ends(vertices, offsets, wide, degree, lengths, weights):
+    # `_edge_ends`' lengths and weights, from `_triangle_neighbours`' lists
+    n = vertices.shape[0]
+    at = np.zeros(n + 1, dtype=np.int64)
+    for v in range(n):
+        at[v + 1] = at[v] + degree[v]
+    for v in prange(n):
+        lo = 2 * offsets[v]
+        for j in range(degree[v]):
+            u = wide[lo + j]
+            dx, dy, dz = vertices[u, 0] - vertices[v, 0], vertices[u, 1] - vertices[v, 1], vertices[u, 2] - vertices[v, 2]
+            lengths[at[v] + j] = np.sqrt(dx * dx + dy * dy + dz * dz)
+            weights[at[v] + j] = 1.0 / degree[v]
+    return at[n]
 
 
 @njit(cache=True, parallel=True)
@@ -759,9 +969,17 @@ def _principal(S, U, use_mu1, k1, k2, d1, d2, reason):
         d2[i, 0], d2[i, 1], d2[i, 2] = fx, fy, fz
 
 
-def _unit_rows(a: np.ndarray) -> np.ndarray:
-    length = np.linalg.norm(a, axis=1)
-    return np.divide(a, length[:, None], out=np.zeros_like(a), where=length[:, None] > 0)
+@njit(cache=True, parallel=True)
+def _ball_normals(summed, cancel, U):
+    # row i: summed[i, :3] normalized, or zero where its length is not above cancel * summed[i, 3]
+    # (numpy's norm: sqrt((x x + y y) + z z))
+    for i in prange(U.shape[0]):
+        x, y, z = summed[i, 0], summed[i, 1], summed[i, 2]
+        length = np.sqrt((x * x + y * y) + z * z)
+        if length > cancel * summed[i, 3] and length > 0.0:
+            U[i, 0], U[i, 1], U[i, 2] = x / length, y / length, z / length
+        else:
+            U[i, 0], U[i, 1], U[i, 2] = 0.0, 0.0, 0.0
 
 
 # --------------------------------------------------------------------------------------------
@@ -818,30 +1036,40 @@ def estimate(
         raise ValueError(f"field must be one of {FIELDS}, got {field!r}")
     if mean not in MEANS:
         raise ValueError(f"mean must be one of {MEANS}, got {mean!r}")
-    if radius is None:
-        radius = default_radius(vertices, polygons)
-    elif isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating)):
-        raise ValueError(f"radius must be a positive number, got {radius!r}")
-    radius = float(radius)
-    if not (np.isfinite(radius) and radius > 0):
-        raise ValueError(f"radius must be a finite positive number, got {radius!r}")
+    if radius is not None:  # (the default is chosen below, from the faces by vertex the balls need too)
+        if isinstance(radius, bool) or not isinstance(radius, (int, float, np.integer, np.floating)):
+            raise ValueError(f"radius must be a positive number, got {radius!r}")
+        radius = float(radius)
+        if not (np.isfinite(radius) and radius > 0):
+            raise ValueError(f"radius must be a finite positive number, got {radius!r}")
 
     n = len(vertices)
     with parallel_chunks(_ROWS_PER_CHUNK, n):  # per-face and per-vertex kernels: chunks to whichever thread is free
         points, point_normals, triangles = centroid_fan(vertices, polygons, normals)
-        balls = _Balls(points, triangles, radius, n, keep=field == "ball", star=True)
+        fan = faces_by_vertex(Polygons(None, triangles.reshape(-1), 3), len(points))
+        own = polygons.size == 3 and len(triangles) == polygons.n_faces  # the polygons' own triangles
         if field == "ball":
             vector_area = np.empty((len(triangles), 4))
             _vector_areas(points, triangles, vector_area)
+        if radius is None:  # with the polygons' own triangles, their faces by vertex are the fan's
+            weighty = None
+            if own and field == "ball":  # and their faces of non-zero area those of non-zero vector area
+                weighty = np.empty(len(triangles), dtype=np.bool_)
+                _nonzero_rows(vector_area, weighty)
+            radius = _default_radius(vertices, polygons, fan if own else None, weighty)
+        balls = _Balls(points, triangles, radius, n, keep=field == "ball", star=True, fan=fan)
+        if field == "ball":
             summed = balls.sums(vector_area)
             # a closed piece inside the ball: its vector areas cancel (to round-off), no normal
-            cancel = ~(np.linalg.norm(summed[:, :3], axis=1) > CANCEL * summed[:, 3])
-            summed[cancel, :3] = 0.0
-            U = _unit_rows(summed[:, :3])
-            points, point_normals, triangles = centroid_fan(vertices, polygons, U)
+            U = np.empty((n, 3))
+            _ball_normals(summed, CANCEL, U)
+            if polygons.size == 3:  # no centroids
+                point_normals = U
+            else:
+                points, point_normals, triangles = centroid_fan(vertices, polygons, U)
         else:
             U = np.ascontiguousarray(normals, dtype=np.float64)
-        values = np.empty((len(triangles), 9))
+        values = np.empty((len(triangles), 8 if field == "ball" else 9))  # the areas: to find the balls holding none
         _ball_values(points, np.ascontiguousarray(point_normals, dtype=np.float64), triangles, values)
         S = balls.sums(values)
 
