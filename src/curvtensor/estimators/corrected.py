@@ -422,6 +422,28 @@ def _none_inside(points, triangles, f, corner, m, cx, cy, cz, r2):
 
 
 @njit(cache=True, inline="always")
+def _all_inside(points, triangles, f, m, cx, cy, cz, r2):
+    """True when every centroid of the subdivision of triangle f lies inside the ball (f with
+    two corners inside), False where this cannot tell: the three outer centroids (weights
+    ``(3 m - 2, 1, 1) / (3 m)``, see `_none_inside`) are inside with a margin of 1e-6 of
+    ``r2``, and the ball is convex; then `_inside_count` would return ``m * m`` as well."""
+    i0, i1, i2 = triangles[f, 0], triangles[f, 1], triangles[f, 2]
+    ax, ay, az = points[i0, 0] - cx, points[i0, 1] - cy, points[i0, 2] - cz
+    bx, by, bz = points[i1, 0] - cx, points[i1, 1] - cy, points[i1, 2] - cz
+    qx, qy, qz = points[i2, 0] - cx, points[i2, 1] - cy, points[i2, 2] - cz
+    e = 3.0 * m - 2.0
+    R2 = 9.0 * m * m * r2 * (1.0 - 1e-6)
+    hx, hy, hz = e * ax + bx + qx, e * ay + by + qy, e * az + bz + qz
+    if not hx * hx + hy * hy + hz * hz < R2:
+        return False
+    hx, hy, hz = ax + e * bx + qx, ay + e * by + qy, az + e * bz + qz
+    if not hx * hx + hy * hy + hz * hz < R2:
+        return False
+    hx, hy, hz = ax + bx + e * qx, ay + by + e * qy, az + bz + e * qz
+    return hx * hx + hy * hy + hz * hz < R2
+
+
+@njit(cache=True, inline="always")
 def _walk(points, triangles, offsets, faces_of, r2, m, shift, v, stamp, mark, seen_face, queue, ent):
     """The faces of the ball of centre ``v`` with a part inside, in walk order: writes
     ``ent[:k]`` and returns ``k``, an entry ``f << shift | (count - 1)`` with ``count`` the
@@ -464,6 +486,8 @@ def _walk(points, triangles, offsets, faces_of, r2, m, shift, v, stamp, mark, se
                 count = full
             elif corners_inside == 1 and _none_inside(points, triangles, f, corner, m, cx, cy, cz, r2):
                 count = 0
+            elif corners_inside == 2 and _all_inside(points, triangles, f, m, cx, cy, cz, r2):
+                count = full
             else:
                 count = _inside_count(points, triangles, f, cx, cy, cz, r2)
             if count > 0:
@@ -473,9 +497,10 @@ def _walk(points, triangles, offsets, faces_of, r2, m, shift, v, stamp, mark, se
 
 
 @njit(cache=True, inline="always")
-def _add(values, ent, lo, hi, full, shift, out, row):
+def _add(values, ent, lo, hi, shares, shift, out, row):
     # row += share * values[f] over the entries ent[lo:hi], in their order (in registers for the
-    # 4, 8 and 9 columns the estimate sums: the same operations, the same bits)
+    # 4, 8 and 9 columns the estimate sums: the same operations, the same bits); the share of an
+    # entry of count c is shares[c - 1] = c / (m * m)
     low = (1 << shift) - 1
     k = values.shape[1]
     if k == 4:
@@ -483,7 +508,7 @@ def _add(values, ent, lo, hi, full, shift, out, row):
         for e in range(lo, hi):
             x = ent[e]
             f = x >> shift
-            share = ((x & low) + 1) / full
+            share = shares[x & low]
             s0 += share * values[f, 0]
             s1 += share * values[f, 1]
             s2 += share * values[f, 2]
@@ -497,7 +522,7 @@ def _add(values, ent, lo, hi, full, shift, out, row):
         for e in range(lo, hi):
             x = ent[e]
             f = x >> shift
-            share = ((x & low) + 1) / full
+            share = shares[x & low]
             s0 += share * values[f, 0]
             s1 += share * values[f, 1]
             s2 += share * values[f, 2]
@@ -519,7 +544,7 @@ def _add(values, ent, lo, hi, full, shift, out, row):
         for e in range(lo, hi):
             x = ent[e]
             f = x >> shift
-            share = ((x & low) + 1) / full
+            share = shares[x & low]
             s0 += share * values[f, 0]
             s1 += share * values[f, 1]
             s2 += share * values[f, 2]
@@ -542,7 +567,7 @@ def _add(values, ent, lo, hi, full, shift, out, row):
         for e in range(lo, hi):
             x = ent[e]
             f = x >> shift
-            share = ((x & low) + 1) / full
+            share = shares[x & low]
             for q in range(k):
                 out[row, q] += share * values[f, q]
 
@@ -564,6 +589,9 @@ def _ball_pass(points, triangles, offsets, faces_of, values, centres, r2, m, shi
     t = triangles.shape[0]
     rows = centres.shape[0]
     full = m * m
+    shares = np.empty(full)
+    for c in range(full):
+        shares[c] = (c + 1) / full
     threads = mark.shape[0]
     n_chunks = (rows + rows_per_chunk - 1) // rows_per_chunk
     for chunk in prange(n_chunks):
@@ -579,10 +607,10 @@ def _ball_pass(points, triangles, offsets, faces_of, values, centres, r2, m, shi
             own_queue, own_ent = np.empty(n, dtype=np.int64), np.empty(t, dtype=np.int64)
         for i in range(lo, hi):
             if mode == 2 and start[i] >= 0:
-                _add(values, buf, start[i], start[i] + length[i], full, shift, out, i)
+                _add(values, buf, start[i], start[i] + length[i], shares, shift, out, i)
                 continue
             k = _walk(points, triangles, offsets, faces_of, r2[i], m, shift, centres[i], stamp0 + i, own_mark, own_face, own_queue, own_ent)
-            _add(values, own_ent, 0, k, full, shift, out, i)
+            _add(values, own_ent, 0, k, shares, shift, out, i)
             if mode == 1:
                 if pos + k <= end:
                     start[i], length[i] = pos, k
