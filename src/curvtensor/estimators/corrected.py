@@ -64,24 +64,31 @@ binary masks 4 to 8 voxels, with which the error falls at every doubling of the 
 clean, coarse analytic meshes one or two edges.
 
 Cost. One walk per vertex over the faces of its ball (a ball of ``r`` edges holds about
-``2 pi r^2`` faces, about ``4 pi r`` of them cut by the sphere and tested at their 16 centroids):
-linear in the mesh size for a radius fixed in edge lengths, quadratic in that radius. With
-``field="ball"`` the first pass keeps each ball's list of faces and shares (5 bytes an entry,
-at most `KEPT_PER_VERTEX` = 48 a vertex on average: 240 bytes a vertex, enough for the default
+``2 pi r^2`` faces, about ``4 pi r`` of them cut by the sphere): linear in the mesh size for a
+radius fixed in edge lengths, quadratic in that radius. A cut face is tested at its 16
+centroids (`_inside_count`) unless a cheaper exact test settles it: with one corner inside, no
+centroid inside when its three outer centroids lie beyond a plane outside the ball
+(`_none_inside`); with two, all inside when those three are (`_all_inside`). With
+``field="ball"`` the first pass keeps each ball's list of faces and counts (4 bytes an entry, at
+most `KEPT_PER_VERTEX` = 60 a vertex on average: 240 bytes a vertex, enough for the default
 radius on regular meshes; 43 entries a vertex on a torus grid) and the second pass sums the
 kept lists instead of walking again; balls that do not fit are walked again (with a radius of
-``rho`` default radii about ``1 - 48 / (43 rho^2)`` of them on such a grid).
-Both cores take chunks of vertices; each vertex's sums are its own walk's, in its order, so the
-result does not depend on the number of threads. Measured (``python benchmarks/methods.py --n
-500 --no-peers``, a 250,000-vertex torus, 2 cores shared with other work, load 4-7): 6.7-9.9x
-the time of ``taubin``, quadric 2.1-3.9x in the same runs (before: 22x); side by side in one
-process the estimate itself went from 22.0x to 5.5x ``taubin``. Of a call, the first pass's
-walks are about 60 %, the default radius 10-15 %, the second pass 10 %. An explicit radius of
-``rho`` default radii costs about ``rho^2`` times as much, and more with ``field="ball"`` as
-the second pass walks again. Hostile meshes (``benchmarks/robustness.py``, 100,000
-vertices against a torus grid of the same size): a fan of valence 100,000 0.7x, one polygon of
-100,000 corners 0.7x, a UV sphere 2.5x (before: 220 s on the fan, whose default ball covered
-most of it).
+``rho`` default radii about ``1 - 60 / (43 rho^2)`` of them on such a grid). Both cores take
+chunks of vertices, each thread walking with marks of its own (stamped by the ball, never
+reset); each vertex's sums are its own walk's, in its order, so the result does not depend on
+the number of threads. For triangle meshes the default radius reads the balls' faces by vertex
+and vector areas instead of sorting the edges again. Measured (``python benchmarks/methods.py
+--n 500 --no-peers``, a 250,000-vertex torus, 2 cores shared with other work): 6-11x the time
+of ``taubin`` in single runs, as noisy as that; side by side in one process (the best of 25
+alternating calls of `curvature`) 7.95x before this version's changes to the walk, the kept
+entries and the default radius, 5.87x after (the estimate itself 606 ms -> 424 ms, with the
+same results to the bit). Of the estimate, the first pass's walks are about 70 %, the default
+radius 9 % (half of it the serial median), the faces by vertex 6 %, the second pass 7 %. An
+explicit radius of ``rho`` default radii costs about ``rho^2`` times as much, and more with
+``field="ball"`` as the second pass walks again. Hostile meshes (``benchmarks/robustness.py``,
+100,000 vertices against a torus grid of the same size, before these changes): a fan of valence
+100,000 0.7x, one polygon of 100,000 corners 0.7x, a UV sphere 2.5x (before: 220 s on the fan,
+whose default ball covered most of it).
 Boundary vertices sum over their one-sided ball (no special case).
 """
 
