@@ -78,17 +78,18 @@ chunks of vertices, each thread walking with marks of its own (stamped by the ba
 reset); each vertex's sums are its own walk's, in its order, so the result does not depend on
 the number of threads. For triangle meshes the default radius reads the balls' faces by vertex
 and vector areas instead of sorting the edges again. Measured (``python benchmarks/methods.py
---n 500 --no-peers``, a 250,000-vertex torus, 2 cores shared with other work): 6-11x the time
-of ``taubin`` in single runs, as noisy as that; side by side in one process (the best of 25
-alternating calls of `curvature`) 7.95x before this version's changes to the walk, the kept
-entries and the default radius, 5.87x after (the estimate itself 606 ms -> 424 ms, with the
-same results to the bit). Of the estimate, the first pass's walks are about 70 %, the default
-radius 9 % (half of it the serial median), the faces by vertex 6 %, the second pass 7 %. An
-explicit radius of ``rho`` default radii costs about ``rho^2`` times as much, and more with
-``field="ball"`` as the second pass walks again. Hostile meshes (``benchmarks/robustness.py``,
-100,000 vertices against a torus grid of the same size, before these changes): a fan of valence
-100,000 0.7x, one polygon of 100,000 corners 0.7x, a UV sphere 2.5x (before: 220 s on the fan,
-whose default ball covered most of it).
+--n 500 --no-peers``, a 250,000-vertex torus, 2 cores shared with other work): 4.3-10.9x the
+time of ``taubin`` in single runs (its best of 3, and taubin's own, vary that much); in six
+pairs of alternating runs of both versions (best of 5 calls each) 7.95-8.69x before this
+version's changes to the walk, the kept entries and the default radius, 5.76-6.02x after;
+side by side in one process (best of 25 alternating calls) 7.95x -> 5.87x, the estimate
+itself 606 ms -> 424 ms, with the same results to the bit. Of the estimate, the first pass's
+walks are about 70 %, the default radius 9 % (half of it the serial median), the faces by
+vertex 6 %, the second pass 7 %. An explicit radius of ``rho`` default radii costs about
+``rho^2`` times as much, and more with ``field="ball"`` as the second pass walks again. Hostile
+meshes (``benchmarks/robustness.py``, 100,000 vertices against a torus grid of the same size,
+before these changes): a fan of valence 100,000 0.7x, one polygon of 100,000 corners 0.7x, a UV
+sphere 2.5x (before: 220 s on the fan, whose default ball covered most of it).
 Boundary vertices sum over their one-sided ball (no special case).
 """
 
