@@ -156,3 +156,25 @@ def test_faces_by_vertex_is_the_stable_sort_of_the_corners():
         offsets, got = faces_by_vertex(P, 45)
         assert np.array_equal(offsets, np.concatenate([[0], np.cumsum(np.bincount(P.indices, minlength=45))]))
         assert np.array_equal(got, corner_face[order])
+
+
+def test_faces_with_area_are_the_nonzero_vector_areas():
+    """`faces_with_area` is `face_vector_areas`' non-zero rows (computed without the array), on
+    triangles, quads and polygons of more than `SMALL_FACE` corners, with zero-area faces and
+    faces repeating a vertex among them."""
+    from curvtensor.mesh.adjacency import faces_with_area
+    from curvtensor.mesh.normals import face_vector_areas
+
+    rng = np.random.default_rng(2)
+    V = rng.normal(size=(40, 3))
+    V[7] = V[8]  # coincident: faces through both have no area
+    cases = [
+        [[0, 1, 2], [7, 8, 3], [4, 4, 5], [5, 6, 9]],
+        [[0, 1, 2, 3], [7, 8, 7, 8], [10, 11, 12, 10], [13, 14, 15, 16]],
+        [list(range(20)), list(range(20, 38)) + [20], [1, 2, 3], [0, 0, 1], list(range(30, 40)) + [30]],
+    ]
+    for faces in cases:
+        P = as_polygons(faces, len(V))
+        expected = np.any(face_vector_areas(V, P) != 0, axis=1)
+        assert not expected.all() and expected.any()
+        np.testing.assert_array_equal(faces_with_area(V, P), expected)

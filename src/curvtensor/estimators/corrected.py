@@ -98,8 +98,7 @@ from __future__ import annotations
 import numpy as np
 from numba import get_num_threads, get_thread_id, njit, prange
 
-from ..mesh.adjacency import _drop_zero_area, faces_by_vertex
-from ..mesh.kernels import SMALL_FACE
+from ..mesh.adjacency import faces_by_vertex, faces_with_area
 from ..mesh.polygons import Polygons, repeats_a_vertex
 from ..mesh.topology import parallel_chunks
 from ..result import Reason
@@ -894,9 +893,8 @@ def _default_radius(vertices, polygons, fan=None, weighty=None):
     P = polygons
     V = np.ascontiguousarray(vertices, dtype=np.float64)
     keep = weighty
-    if keep is None:  # the faces of non-zero vector area (`face_vector_areas`' non-zero rows: none repeats a vertex)
-        keep = np.ones(P.n_faces, dtype=np.bool_) if 0 < P.size <= SMALL_FACE else ~repeats_a_vertex(P)
-        _drop_zero_area(V, P.kernel_offsets, P.indices, P.size, P.n_faces, keep)
+    if keep is None:
+        keep = faces_with_area(V, P)
     if not keep.any():
         raise ValueError("radius: every face has zero area; there is no edge length to scale a default radius")
     lengths = np.empty(2 * len(P.indices))

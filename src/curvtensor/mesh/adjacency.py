@@ -16,12 +16,12 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .kernels import face_range, vector_area
+from .kernels import SMALL_FACE, face_range, vector_area
 from .polygons import Polygons, as_polygons, as_vertices, repeats_a_vertex
 from .topology import parallel_chunks
 
 __all__ = [
-    "vertex_adjacency", "vertex_adjacency_indexed", "faces_by_vertex", "boundary_vertices", "rings", "collect_ring", "HUB", "NEAR", "near_coincident_edges",
+    "vertex_adjacency", "vertex_adjacency_indexed", "faces_by_vertex", "faces_with_area", "boundary_vertices", "rings", "collect_ring", "HUB", "NEAR", "near_coincident_edges",
     "snap_near_coincident",
 ]  # fmt: skip
 
@@ -159,6 +159,25 @@ def _drop_zero_area(vertices, offsets, indices, k, n_faces, keep):
             keep[f] = ax != 0.0 or ay != 0.0 or az != 0.0
 
 
+def faces_with_area(vertices: np.ndarray, polygons: Polygons) -> np.ndarray:
+    """(m,) bool: the faces that carry weight in the estimators, those of non-zero vector area
+    (`curvtensor.mesh.normals.face_vector_areas`' non-zero rows, computed alike; a face repeating
+    a vertex has none), without the (m, 3) array, on every core.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+        Validated vertex coordinates.
+    polygons : Polygons
+        Validated faces.
+    """
+    P = polygons
+    keep = np.ones(P.n_faces, dtype=np.bool_) if 0 < P.size <= SMALL_FACE else ~repeats_a_vertex(P)
+    with parallel_chunks(_CHUNK, P.n_faces):
+        _drop_zero_area(vertices, P.kernel_offsets, P.indices, P.size, P.n_faces, keep)
+    return keep
+
+
 def vertex_adjacency(
     polygons: Polygons, n_vertices: int, vertices: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -190,10 +209,7 @@ def vertex_adjacency(
     """
     P = polygons
     n = int(n_vertices)
-    keep = ~repeats_a_vertex(P)
-    if vertices is not None:
-        with parallel_chunks(_CHUNK, P.n_faces):
-            _drop_zero_area(vertices, P.kernel_offsets, P.indices, P.size, P.n_faces, keep)
+    keep = ~repeats_a_vertex(P) if vertices is None else faces_with_area(vertices, P)
     with parallel_chunks(1, n):  # chunks of `_CHUNK` vertices, one at a time
         return _adjacency(P.kernel_offsets, P.indices, P.size, P.n_faces, keep, n, numba.get_num_threads())
 
