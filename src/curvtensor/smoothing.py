@@ -33,7 +33,6 @@ once, so an iteration costs two sparse products with an (n, 3) array (and, with 
 from __future__ import annotations
 
 from numbers import Integral, Real
-
 from typing import TYPE_CHECKING
 
 import numpy as np
