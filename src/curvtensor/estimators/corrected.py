@@ -772,10 +772,9 @@ def _sorted_unique(a):
 
 
 @njit(cache=True, parallel=True)
-def _edge_ends(vertices, offsets, indices, keep, lengths, weights):
-    """Every edge of the kept faces from each of its two ends ``v``: its length and ``1 / deg v``
-    (``deg v`` the number of distinct edges at ``v``); returns the number of entries written."""
-    n = vertices.shape[0]
+def _edge_lists(n, offsets, indices, keep):
+    """The distinct other ends of the edges of the kept faces at each vertex ``v``, sorted:
+    ``nb[start[v]:start[v] + degree[v]]``; returns ``(start, nb, degree)``."""
     start = np.zeros(n + 1, dtype=np.int64)
     for f in range(offsets.shape[0] - 1):
         if keep[f]:
@@ -797,12 +796,22 @@ def _edge_ends(vertices, offsets, indices, keep, lengths, weights):
     degree = np.zeros(n, dtype=np.int64)
     for v in prange(n):
         degree[v] = _sorted_unique(nb[start[v]:start[v + 1]])
+    return start, nb, degree
+
+
+@njit(cache=True, parallel=True)
+def _edge_ends(vertices, first, stride, nb, degree, lengths, weights):
+    """Every edge from each of its two ends ``v``, its other end ``nb[stride first[v] + j]`` for
+    ``j < degree[v]``: its length and ``1 / deg v``, vertex by vertex into ``lengths`` and
+    ``weights``; returns the number of entries written."""
+    n = vertices.shape[0]
     at = np.zeros(n + 1, dtype=np.int64)
     for v in range(n):
         at[v + 1] = at[v] + degree[v]
     for v in prange(n):
+        lo = stride * first[v]
         for j in range(degree[v]):
-            u = nb[start[v] + j]
+            u = nb[lo + j]
             dx, dy, dz = vertices[u, 0] - vertices[v, 0], vertices[u, 1] - vertices[v, 1], vertices[u, 2] - vertices[v, 2]
             lengths[at[v] + j] = np.sqrt(dx * dx + dy * dy + dz * dz)
             weights[at[v] + j] = 1.0 / degree[v]
@@ -904,16 +913,17 @@ def _default_radius(vertices, polygons, fan=None, weighty=None):
         wide = np.empty(2 * len(faces_of), dtype=np.int64)
         degree = np.empty(len(V), dtype=np.int64)
         _triangle_neighbours(P.indices.reshape(-1, 3), offsets, faces_of, keep, wide, degree)
-        k = _triangle_edge_ends(V, offsets, wide, degree, lengths, weights)
+        k = _edge_ends(V, offsets, 2, wide, degree, lengths, weights)
     else:
-        k = _edge_ends(V, P.offsets, P.indices, keep, lengths, weights)
+        start, nb, degree = _edge_lists(len(V), P.offsets, P.indices, keep)
+        k = _edge_ends(V, start, 1, nb, degree, lengths, weights)
     return DEFAULT_RADIUS_EDGES * float(_weighted_median(lengths[:k], weights[:k]))
 
 
 @njit(cache=True, parallel=True)
 def _triangle_neighbours(triangles, offsets, faces_of, keep, wide, degree):
     """The distinct vertices sharing a kept triangle with ``v``, sorted, to
-    ``wide[2 offsets[v]:2 offsets[v] + degree[v]]`` (the lists `_edge_ends` sorts)."""
+    ``wide[2 offsets[v]:2 offsets[v] + degree[v]]`` (the lists `_edge_lists` sorts)."""
     for v in prange(degree.shape[0]):
         lo = 2 * offsets[v]
         d = 0
@@ -944,23 +954,6 @@ def _triangle_neighbours(triangles, offsets, faces_of, keep, wide, degree):
             degree[v] = d
         else:
             degree[v] = _sorted_unique(wide[lo:lo + d])
-
-
-@njit(cache=True, parallel=True)
-def _triangle_edge_ends(vertices, offsets, wide, degree, lengths, weights):
-    # `_edge_ends`' lengths and weights, from `_triangle_neighbours`' lists
-    n = vertices.shape[0]
-    at = np.zeros(n + 1, dtype=np.int64)
-    for v in range(n):
-        at[v + 1] = at[v] + degree[v]
-    for v in prange(n):
-        lo = 2 * offsets[v]
-        for j in range(degree[v]):
-            u = wide[lo + j]
-            dx, dy, dz = vertices[u, 0] - vertices[v, 0], vertices[u, 1] - vertices[v, 1], vertices[u, 2] - vertices[v, 2]
-            lengths[at[v] + j] = np.sqrt(dx * dx + dy * dy + dz * dz)
-            weights[at[v] + j] = 1.0 / degree[v]
-    return at[n]
 
 
 @njit(cache=True, parallel=True)
